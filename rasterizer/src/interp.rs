@@ -1,0 +1,126 @@
+//! Attribute planes and perspective-correct interpolation.
+//!
+//! Setup turns every interpolated quantity `f` into a screen-space plane
+//! `f(px, py) = c + dx·px + dy·py`, evaluated at pixel centres (pixel `(px, py)` has its
+//! centre at `(px + 0.5, py + 0.5)`). Perspective-correct attributes use two planes:
+//! `1/w` and `a/w`; per pixel `a = (a/w) / (1/w)`. Depth `z_w` is affine in screen space
+//! and uses one plane directly.
+//!
+//! Planes are kept in `f64` and evaluated once per quad corner: near the horizon of a
+//! grazing plane `1/w` is a small difference of large terms, and `f32` evaluation would
+//! lose most of its bits there (the texel under a pixel would then depend on rounding).
+
+use glam::DVec2;
+
+/// A screen-space plane `c + dx·px + dy·py` over pixel indices.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Plane {
+    /// Value at the centre of pixel (0, 0).
+    pub c: f64,
+    /// Change per pixel to the right.
+    pub dx: f64,
+    /// Change per pixel downward.
+    pub dy: f64,
+}
+
+impl Plane {
+    /// The plane through three (position, value) pairs, positions in continuous window
+    /// coordinates (pixel centres at half-integers). `None` when the positions are
+    /// collinear or the result is not finite.
+    #[must_use]
+    pub fn through(p: [DVec2; 3], f: [f64; 3]) -> Option<Plane> {
+        let e1 = p[1] - p[0];
+        let e2 = p[2] - p[0];
+        let det = e1.x * e2.y - e2.x * e1.y;
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let (d1, d2) = (f[1] - f[0], f[2] - f[0]);
+        let dx = (d1 * e2.y - d2 * e1.y) / det;
+        let dy = (d2 * e1.x - d1 * e2.x) / det;
+        let c = f[0] + dx * (0.5 - p[0].x) + dy * (0.5 - p[0].y);
+        let plane = Plane { c, dx, dy };
+        (c.is_finite() && dx.is_finite() && dy.is_finite()).then_some(plane)
+    }
+
+    /// Value at the centre of pixel `(px, py)`.
+    #[inline]
+    #[must_use]
+    pub fn at(&self, px: f64, py: f64) -> f64 {
+        self.c + self.dx * px + self.dy * py
+    }
+
+    /// Values at the four pixels of the quad whose top-left pixel is `(px, py)`,
+    /// in lane order TL, TR, BL, BR.
+    #[inline]
+    #[must_use]
+    pub fn quad(&self, px: f64, py: f64) -> [f64; 4] {
+        let tl = self.at(px, py);
+        let tr = tl + self.dx;
+        [tl, tr, tl + self.dy, tr + self.dy]
+    }
+}
+
+/// Smallest `1/w` used for a lane. Covered pixels always have `1/w >= 1/far`-ish
+/// positive values; helper lanes outside the triangle extrapolate the plane and may
+/// cross `1/w = 0` when the triangle reaches toward the camera plane. Clamping keeps
+/// their attributes finite (they only feed derivatives).
+pub const MIN_OOW: f64 = 1e-30;
+
+/// Perspective-correct values of one attribute for a quad: `(a/w) / (1/w)` per lane.
+#[inline]
+#[must_use]
+pub fn perspective_quad(aw: [f64; 4], w: [f64; 4]) -> [f32; 4] {
+    [
+        (aw[0] * w[0]) as f32,
+        (aw[1] * w[1]) as f32,
+        (aw[2] * w[2]) as f32,
+        (aw[3] * w[3]) as f32,
+    ]
+}
+
+/// Reciprocals `w = 1 / max(1/w, MIN_OOW)` per lane.
+#[inline]
+#[must_use]
+pub fn w_quad(oow: [f64; 4]) -> [f64; 4] {
+    oow.map(|o| 1.0 / o.max(MIN_OOW))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plane_reproduces_vertex_values_and_gradients() {
+        let p = [
+            DVec2::new(10.0, 20.0),
+            DVec2::new(110.0, 20.0),
+            DVec2::new(10.0, 70.0),
+        ];
+        // f = 3 + 2x - 0.5y
+        let f = p.map(|q| 3.0 + 2.0 * q.x - 0.5 * q.y);
+        let pl = Plane::through(p, f).unwrap();
+        assert!((pl.dx - 2.0).abs() < 1e-12 && (pl.dy + 0.5).abs() < 1e-12);
+        // Pixel (9.5, 19.5)'s centre is (10, 20) → f = 3 + 20 - 10 = 13.
+        assert!((pl.at(9.5, 19.5) - 13.0).abs() < 1e-9);
+        let q = pl.quad(4.0, 6.0);
+        assert!((q[3] - q[0] - 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn collinear_positions_have_no_plane() {
+        let p = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(2.0, 2.0),
+        ];
+        assert_eq!(Plane::through(p, [0.0, 1.0, 2.0]), None);
+    }
+
+    #[test]
+    fn helper_lanes_stay_finite_past_the_camera_plane() {
+        let w = w_quad([0.5, 0.0, -1.0, 1e-300]);
+        assert_eq!(w[0], 2.0);
+        assert!(w.iter().all(|x| x.is_finite() && *x > 0.0));
+    }
+}

@@ -1,0 +1,15 @@
+//! texrast: a CPU tile-based quad rasterizer with an emulated GPU texture unit.
+//!
+//! This crate is the command-line tool's library half: it joins the three member
+//! crates. [`render`] hands the rasterizer a quad shader that calls the texture unit;
+//! [`report`] turns a frame's counters into the stats JSON; [`bench`] times renders.
+//!
+//! ```text
+//! scenes::Scene ──► render::render_scene ──► rasterizer::render ──► quads ──► texunit::sample_quad_with
+//! ```
+
+pub mod bench;
+pub mod compare;
+pub mod output;
+pub mod render;
+pub mod report;

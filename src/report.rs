@@ -1,0 +1,77 @@
+//! The stats JSON written by `texrast render --stats PATH`.
+
+use serde::Serialize;
+
+use crate::render::Rendered;
+
+/// Everything a frame reports, flat, as written to the stats file.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Stats {
+    /// Scene name.
+    pub scene: String,
+    /// Target width.
+    pub width: u32,
+    /// Target height.
+    pub height: u32,
+    /// Texture filter.
+    pub filter: String,
+    /// Render threads.
+    pub threads: usize,
+    /// Rendering time in milliseconds (no scene loading, no PNG encoding).
+    pub time_ms: f64,
+    /// Triangles submitted.
+    pub triangles_in: u64,
+    /// Back-facing (per the cull mode) or zero-area triangles.
+    pub triangles_culled: u64,
+    /// Triangles that crossed a clip plane and were clipped.
+    pub triangles_clipped: u64,
+    /// Triangles entirely outside the view volume.
+    pub triangles_outside: u64,
+    /// Triangles dropped for non-finite vertices.
+    pub triangles_invalid: u64,
+    /// Triangles (after clipping) that reached the rasterizer.
+    pub triangles_rasterized: u64,
+    /// 2x2 quads shaded.
+    pub quads: u64,
+    /// Pixels whose centre is covered.
+    pub pixels_covered: u64,
+    /// Covered pixels that passed the depth test.
+    pub pixels_written: u64,
+    /// Helper lanes shaded for derivatives only.
+    pub helper_pixels: u64,
+    /// Fully covered 16x16 blocks (no per-pixel edge tests).
+    pub blocks_full: u64,
+    /// Texture lookups (live lanes sampled).
+    pub lookups: u64,
+    /// Texel fetches.
+    pub texel_fetches: u64,
+}
+
+impl Stats {
+    /// The stats of a rendered frame.
+    #[must_use]
+    pub fn new(scene: &str, filter: &str, threads: usize, r: &Rendered) -> Self {
+        let f = &r.frame;
+        Self {
+            scene: scene.to_owned(),
+            width: r.image.width(),
+            height: r.image.height(),
+            filter: filter.to_owned(),
+            threads,
+            time_ms: r.time.as_secs_f64() * 1e3,
+            triangles_in: f.triangles_in,
+            triangles_culled: f.triangles_culled,
+            triangles_clipped: f.triangles_clipped,
+            triangles_outside: f.triangles_outside,
+            triangles_invalid: f.triangles_invalid,
+            triangles_rasterized: f.triangles_rasterized,
+            quads: f.quads,
+            pixels_covered: f.pixels_covered,
+            pixels_written: f.pixels_written,
+            helper_pixels: f.helper_pixels,
+            blocks_full: f.blocks_full,
+            lookups: r.texture.lookups,
+            texel_fetches: r.texture.texel_fetches,
+        }
+    }
+}
