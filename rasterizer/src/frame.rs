@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use crate::bin::{Bins, FULL_TILE, TILE_SIZE};
 use crate::clip::{ClipOutcome, ClipVolume, MAX_POLY};
 use crate::fixed::{guard_band_ndc, MAX_TARGET_SIZE};
-use crate::interp::{perspective_quad, w_quad};
+use crate::interp::w_quad;
 use crate::quad::Quad;
 use crate::raster::raster_tile;
 use crate::setup::{CullMode, Rect, Rejected, Triangle, Viewport};
@@ -14,6 +14,7 @@ use crate::shader::{to_rgba8, QuadShader};
 use crate::stats::FrameStats;
 use crate::target::{Target, TileSlot};
 use crate::vertex::ClipVertex;
+use glam::Vec4;
 
 /// Frame-wide state.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -112,7 +113,9 @@ pub fn render<S: QuadShader<N>, const N: usize>(
     for (i, t) in tris.iter().enumerate() {
         stats.bin_entries += bins.insert(i as u32, t);
     }
-    let mut image = Target::new(width, height, settings.clear);
+    // Zeroed (lazily mapped) memory; every tile writes its own rows, clear colour
+    // included, so the clear runs in parallel and touches each pixel once.
+    let mut image = Target::new(width, height, [0; 4]);
     let slots = image.tile_slots();
     let tiles_x = bins.tiles_x as usize;
     let ctx = TileContext {
@@ -125,13 +128,18 @@ pub fn render<S: QuadShader<N>, const N: usize>(
         .into_par_iter()
         .enumerate()
         .map_init(
-            || Box::new([settings.clear_depth; (TILE_SIZE * TILE_SIZE) as usize]),
-            |depth, (i, mut slot)| {
+            || {
+                Box::new(TileScratch {
+                    depth: [1.0; (TILE_SIZE * TILE_SIZE) as usize],
+                    color: [[0; 4]; (TILE_SIZE * TILE_SIZE) as usize],
+                })
+            },
+            |scratch, (i, mut slot)| {
                 debug_assert_eq!(
                     i,
                     (slot.y / TILE_SIZE) as usize * tiles_x + (slot.x / TILE_SIZE) as usize
                 );
-                ctx.render_tile(&bins.bins[i], &mut slot, depth)
+                ctx.render_tile(&bins.bins[i], &mut slot, scratch)
             },
         )
         .reduce(
@@ -229,20 +237,32 @@ struct TileContext<'a, 'd, S, const N: usize> {
 }
 
 type DepthTile = [f32; (TILE_SIZE * TILE_SIZE) as usize];
+type ColorTile = [[u8; 4]; (TILE_SIZE * TILE_SIZE) as usize];
+
+/// Per-thread scratch: the tile being rendered (32 KiB, stays in L1/L2).
+struct TileScratch {
+    depth: DepthTile,
+    color: ColorTile,
+}
 
 impl<S: QuadShader<N>, const N: usize> TileContext<'_, '_, S, N> {
     fn render_tile(
         &self,
         bin: &[u32],
         slot: &mut TileSlot<'_>,
-        depth: &mut DepthTile,
+        scratch: &mut TileScratch,
     ) -> (FrameStats, S::Local) {
         let mut stats = FrameStats::default();
         let mut local = S::Local::default();
         if bin.is_empty() {
+            for row in &mut slot.rows {
+                row.fill(self.settings.clear);
+            }
             return (stats, local);
         }
+        let TileScratch { depth, color } = scratch;
         depth.fill(self.settings.clear_depth);
+        color.fill(self.settings.clear);
         let area = Rect {
             x0: i64::from(slot.x),
             y0: i64::from(slot.y),
@@ -254,8 +274,15 @@ impl<S: QuadShader<N>, const N: usize> TileContext<'_, '_, S, N> {
             let tri = &self.tris[index];
             let shader = self.draws[self.owner[index] as usize].shader;
             stats.blocks_full += raster_tile(tri, &area, entry & FULL_TILE != 0, |x, y, m| {
-                shade_quad(tri, shader, &mut local, &mut stats, slot, depth, x, y, m);
+                shade_quad(
+                    tri, shader, &mut local, &mut stats, slot, depth, color, x, y, m,
+                );
             });
+        }
+        let ts = TILE_SIZE as usize;
+        for (r, row) in slot.rows.iter_mut().enumerate() {
+            let n = row.len();
+            row.copy_from_slice(&color[r * ts..r * ts + n]);
         }
         (stats, local)
     }
@@ -269,35 +296,30 @@ fn shade_quad<S: QuadShader<N>, const N: usize>(
     shader: &S,
     local: &mut S::Local,
     stats: &mut FrameStats,
-    slot: &mut TileSlot<'_>,
+    slot: &TileSlot<'_>,
     depth: &mut DepthTile,
+    color: &mut ColorTile,
     x: i64,
     y: i64,
     coverage: u8,
 ) {
     stats.pixels_covered += u64::from(coverage.count_ones());
     let (fx, fy) = (x as f64, y as f64);
-    let zq = tri.z.quad(fx, fy).map(|z| z as f32);
+    let z = tri.z.lanes(fx, fy);
     let lx = (x - i64::from(slot.x)) as usize;
     let ly = (y - i64::from(slot.y)) as usize;
     let ts = TILE_SIZE as usize;
-    let idx = [
-        ly * ts + lx,
-        ly * ts + lx + 1,
-        (ly + 1) * ts + lx,
-        (ly + 1) * ts + lx + 1,
-    ];
-    let mut live = 0u8;
-    for lane in 0..4 {
-        if coverage >> lane & 1 == 1 && zq[lane] < depth[idx[lane]] {
-            live |= 1 << lane;
-        }
-    }
+    let base = ly * ts + lx;
+    // One slice covering the quad's two rows: one bounds check for all four lanes.
+    let d = &mut depth[base..=base + ts + 1];
+    let old = Vec4::new(d[0], d[1], d[ts], d[ts + 1]);
+    let live = coverage & z.cmplt(old).bitmask() as u8;
     if live == 0 {
         return;
     }
-    let w = w_quad(tri.oow.quad(fx, fy));
-    let attrs = std::array::from_fn(|k| perspective_quad(tri.attrs[k].quad(fx, fy), w));
+    let w = w_quad(tri.oow.lanes(fx, fy));
+    let attrs = std::array::from_fn(|k| (tri.attrs[k].lanes(fx, fy) * w).to_array());
+    let zq = z.to_array();
     let quad = Quad {
         x: x as u32,
         y: y as u32,
@@ -310,10 +332,17 @@ fn shade_quad<S: QuadShader<N>, const N: usize>(
     stats.quads += 1;
     stats.pixels_written += u64::from(n);
     stats.helper_pixels += u64::from(4 - n);
+    let (top, bottom) = color[base..=base + ts + 1].split_at_mut(ts);
     for lane in 0..4 {
         if live >> lane & 1 == 1 {
-            depth[idx[lane]] = zq[lane];
-            slot.rows[ly + (lane >> 1)][lx + (lane & 1)] = to_rgba8(colors[lane]);
+            let off = (lane & 1) + (lane >> 1) * ts;
+            d[off] = zq[lane];
+            let px = to_rgba8(colors[lane]);
+            if lane < 2 {
+                top[lane] = px;
+            } else {
+                bottom[lane - 2] = px;
+            }
         }
     }
 }

@@ -10,7 +10,7 @@
 //! grazing plane `1/w` is a small difference of large terms, and `f32` evaluation would
 //! lose most of its bits there (the texel under a pixel would then depend on rounding).
 
-use glam::DVec2;
+use glam::{DVec2, Vec4};
 
 /// A screen-space plane `c + dx·px + dy·py` over pixel indices.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -50,6 +50,16 @@ impl Plane {
         self.c + self.dx * px + self.dy * py
     }
 
+    /// Values at the four pixels of the quad whose top-left pixel is `(px, py)`, in
+    /// lane order TL, TR, BL, BR, as `f32`: the top-left value is evaluated in `f64`
+    /// and rounded once; the other lanes add their small `f32` offsets to it.
+    #[inline]
+    #[must_use]
+    pub fn lanes(&self, px: f64, py: f64) -> Vec4 {
+        let (dx, dy) = (self.dx as f32, self.dy as f32);
+        Vec4::splat(self.at(px, py) as f32) + Vec4::new(0.0, dx, dy, dx + dy)
+    }
+
     /// Values at the four pixels of the quad whose top-left pixel is `(px, py)`,
     /// in lane order TL, TR, BL, BR.
     #[inline]
@@ -65,25 +75,13 @@ impl Plane {
 /// positive values; helper lanes outside the triangle extrapolate the plane and may
 /// cross `1/w = 0` when the triangle reaches toward the camera plane. Clamping keeps
 /// their attributes finite (they only feed derivatives).
-pub const MIN_OOW: f64 = 1e-30;
-
-/// Perspective-correct values of one attribute for a quad: `(a/w) / (1/w)` per lane.
-#[inline]
-#[must_use]
-pub fn perspective_quad(aw: [f64; 4], w: [f64; 4]) -> [f32; 4] {
-    [
-        (aw[0] * w[0]) as f32,
-        (aw[1] * w[1]) as f32,
-        (aw[2] * w[2]) as f32,
-        (aw[3] * w[3]) as f32,
-    ]
-}
+pub const MIN_OOW: f32 = 1e-30;
 
 /// Reciprocals `w = 1 / max(1/w, MIN_OOW)` per lane.
 #[inline]
 #[must_use]
-pub fn w_quad(oow: [f64; 4]) -> [f64; 4] {
-    oow.map(|o| 1.0 / o.max(MIN_OOW))
+pub fn w_quad(oow: Vec4) -> Vec4 {
+    Vec4::ONE / oow.max(Vec4::splat(MIN_OOW))
 }
 
 #[cfg(test)]
@@ -105,6 +103,9 @@ mod tests {
         assert!((pl.at(9.5, 19.5) - 13.0).abs() < 1e-9);
         let q = pl.quad(4.0, 6.0);
         assert!((q[3] - q[0] - 1.5).abs() < 1e-12);
+        let l = pl.lanes(4.0, 6.0);
+        assert_eq!(l.x, q[0] as f32);
+        assert_eq!(l.w - l.x, 1.5);
     }
 
     #[test]
@@ -119,8 +120,8 @@ mod tests {
 
     #[test]
     fn helper_lanes_stay_finite_past_the_camera_plane() {
-        let w = w_quad([0.5, 0.0, -1.0, 1e-300]);
-        assert_eq!(w[0], 2.0);
-        assert!(w.iter().all(|x| x.is_finite() && *x > 0.0));
+        let w = w_quad(Vec4::new(0.5, 0.0, -1.0, 1e-38));
+        assert_eq!(w.x, 2.0);
+        assert!(w.to_array().iter().all(|x| x.is_finite() && *x > 0.0));
     }
 }

@@ -25,12 +25,17 @@ pub trait QuadShader<const N: usize>: Sync {
     fn merge(total: &mut Self::Local, part: Self::Local);
 }
 
-/// Converts a colour in `[0, 1]` to RGBA8 with rounding (values outside are clamped).
+/// Converts a colour in `[0, 1]` to RGBA8, rounding to nearest (ties to even); values
+/// outside are clamped and NaN becomes 0.
+///
+/// Adding `2^23` to a value in `[0, 255]` leaves its rounded integer in the low
+/// mantissa bits, so the conversion is four adds and masks, no float-to-int casts.
 #[inline]
 #[must_use]
 pub fn to_rgba8(c: Vec4) -> [u8; 4] {
-    let v = (c.clamp(Vec4::ZERO, Vec4::ONE) * 255.0 + Vec4::splat(0.5)).to_array();
-    [v[0] as u8, v[1] as u8, v[2] as u8, v[3] as u8]
+    let c = Vec4::select(c.is_nan_mask(), Vec4::ZERO, c);
+    let v = c.clamp(Vec4::ZERO, Vec4::ONE) * 255.0 + Vec4::splat(8_388_608.0);
+    v.to_array().map(|x| x.to_bits() as u8)
 }
 
 #[cfg(test)]

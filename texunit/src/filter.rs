@@ -38,4 +38,17 @@ pub trait Kernel: Copy + Send + Sync + 'static {
         s: f32,
         t: f32,
     ) -> Vec4;
+
+    /// Samples the four lanes of a quad at once (`s[i], t[i]` for lane `i`). Lanes
+    /// outside `mask` return zero. Bit-identical to calling [`Kernel::sample`] per
+    /// live lane; this is the path the renderer uses.
+    fn sample4(
+        tex: &Texture,
+        wrap_s: Wrap,
+        wrap_t: Wrap,
+        sub_texel_bits: u8,
+        s: [f32; 4],
+        t: [f32; 4],
+        mask: u8,
+    ) -> [Vec4; 4];
 }

@@ -72,20 +72,15 @@ pub fn sample_quad_with<K: Kernel, C: Counters>(
     counters.add_lookups(live);
     counters.add_texel_fetches(live * K::FETCHES);
 
-    let mut out = [Vec4::ZERO; 4];
-    for (lane, texel) in out.iter_mut().enumerate() {
-        if mask & (1 << lane) != 0 {
-            *texel = K::sample(
-                tex,
-                sampler.wrap_s,
-                sampler.wrap_t,
-                sampler.sub_texel_bits,
-                q.s[lane],
-                q.t[lane],
-            );
-        }
-    }
-    out
+    K::sample4(
+        tex,
+        sampler.wrap_s,
+        sampler.wrap_t,
+        sampler.sub_texel_bits,
+        q.s,
+        q.t,
+        mask,
+    )
 }
 
 /// The filter `sample_quad` uses for quad `q`.

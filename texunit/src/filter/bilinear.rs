@@ -3,8 +3,10 @@
 
 use glam::Vec4;
 
+use crate::address::Axis;
 use crate::filter::taps::linear_taps;
 use crate::filter::Kernel;
+use crate::lanes::{floor4, wrap4};
 use crate::sampler::{clamp_sub_texel_bits, Filter, Wrap};
 use crate::texture::Texture;
 use crate::unorm::{texel_to_vec4_raw, UNORM8_SCALE};
@@ -62,6 +64,53 @@ impl Kernel for BilinearKernel {
         // 255 * 2^(2 bits) <= 255 * 2^16 is exact.
         sum / (UNORM8_SCALE * (one * one) as f32)
     }
+
+    #[inline]
+    fn sample4(
+        tex: &Texture,
+        wrap_s: Wrap,
+        wrap_t: Wrap,
+        sub_texel_bits: u8,
+        s: [f32; 4],
+        t: [f32; 4],
+        mask: u8,
+    ) -> [Vec4; 4] {
+        let bits = u32::from(clamp_sub_texel_bits(sub_texel_bits));
+        let one = (1u32 << bits) as f32;
+        let (ax, ay) = (tex.axis_s(), tex.axis_t());
+        let (x0, x1, a) = taps4(ax, wrap_s, Vec4::from(s), bits);
+        let (y0, y1, b) = taps4(ay, wrap_t, Vec4::from(t), bits);
+        let scale = UNORM8_SCALE * one * one;
+        core::array::from_fn(|i| {
+            if mask >> i & 1 == 0 {
+                return Vec4::ZERO;
+            }
+            let (a1, b1) = (a[i], b[i]);
+            let (a0, b0) = (one - a1, one - b1);
+            let row0 = texel_to_vec4_raw(tex.fetch(x0[i], y0[i])) * a0
+                + texel_to_vec4_raw(tex.fetch(x1[i], y0[i])) * a1;
+            let row1 = texel_to_vec4_raw(tex.fetch(x0[i], y1[i])) * a0
+                + texel_to_vec4_raw(tex.fetch(x1[i], y1[i])) * a1;
+            (row0 * b0 + row1 * b1) / scale
+        })
+    }
+}
+
+/// The two wrapped taps and the integer weight `alpha` (in units of `2^-bits`) of
+/// four lanes along one axis: `i0 = floor(u - 0.5)`, `alpha = frac(u - 0.5)` truncated
+/// to `bits`, computed exactly as [`linear_taps`] does (the half-texel offset is
+/// applied in units of `2^-(bits+1)`, so `u - 0.5` is never rounded).
+#[inline]
+fn taps4(axis: Axis, wrap: Wrap, st: Vec4, bits: u32) -> ([u32; 4], [u32; 4], [f32; 4]) {
+    let unit = (1u32 << (bits + 1)) as f32;
+    let fixed = floor4(st * axis.size_f32() * unit) - Vec4::splat((1u32 << bits) as f32);
+    let i0 = (fixed * (1.0 / unit)).floor();
+    let alpha = ((fixed - i0 * unit) * 0.5).floor();
+    (
+        wrap4(axis, wrap, i0),
+        wrap4(axis, wrap, i0 + Vec4::ONE),
+        alpha.to_array(),
+    )
 }
 
 #[cfg(test)]
