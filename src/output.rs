@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
     /// The file system refused.
-    #[error("cannot write {path}: {source}")]
+    #[error("cannot write {path}")]
     Io {
         /// Destination.
         path: PathBuf,
@@ -16,7 +16,7 @@ pub enum OutputError {
         source: std::io::Error,
     },
     /// PNG encoding failed.
-    #[error("cannot encode {path}: {source}")]
+    #[error("cannot encode {path}")]
     Encode {
         /// Destination.
         path: PathBuf,

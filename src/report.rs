@@ -29,6 +29,8 @@ pub struct Stats {
     pub triangles_outside: u64,
     /// Triangles dropped for non-finite vertices.
     pub triangles_invalid: u64,
+    /// Triangles covering no pixel centre, skipped at setup.
+    pub triangles_empty: u64,
     /// Triangles (after clipping) that reached the rasterizer.
     pub triangles_rasterized: u64,
     /// 2x2 quads shaded.
@@ -64,6 +66,7 @@ impl Stats {
             triangles_clipped: f.triangles_clipped,
             triangles_outside: f.triangles_outside,
             triangles_invalid: f.triangles_invalid,
+            triangles_empty: f.triangles_empty,
             triangles_rasterized: f.triangles_rasterized,
             quads: f.quads,
             pixels_covered: f.pixels_covered,

@@ -55,7 +55,8 @@ pub fn guard_band_ndc(size: u32) -> f32 {
     }
 }
 
-/// Snaps a window coordinate (pixels) to 24.8 fixed point, rounding to nearest.
+/// Snaps a window coordinate (pixels) to 24.8 fixed point, rounding to nearest with
+/// ties to even (what SSE's `cvtps2dq` does in an OpenGL implementation's setup).
 ///
 /// The caller guarantees `|x| <= MAX_COORD_PX` (the clipper does); this is checked in
 /// debug builds.

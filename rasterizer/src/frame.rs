@@ -209,7 +209,7 @@ fn setup_draws<S, const N: usize>(
                     owner.push(d as u32);
                 }
                 Err(Rejected::Culled | Rejected::ZeroArea) => stats.triangles_culled += 1,
-                Err(Rejected::Empty) => {}
+                Err(Rejected::Empty) => stats.triangles_empty += 1,
             };
             match vol.clip_triangle(v, &mut poly) {
                 (ClipOutcome::Inside, _) => push(v, stats),

@@ -14,6 +14,9 @@ pub struct FrameStats {
     pub triangles_outside: u64,
     /// Triangles dropped because a vertex was not finite (NaN or infinite).
     pub triangles_invalid: u64,
+    /// Triangles (after clipping) whose snapped bounding box holds no pixel centre of
+    /// the viewport: skipped at setup.
+    pub triangles_empty: u64,
     /// Triangles (after clipping) that reached the rasterizer.
     pub triangles_rasterized: u64,
     /// Bin entries (triangle × tile pairs).
