@@ -781,6 +781,20 @@ fn check_owners(
     }
 }
 
+/// Corners `(x0, y0, x1, y1)` of the square `[a+0.5, a+n+0.5] × [b+0.5, b+n+0.5]`,
+/// whose edges run through pixel centres.
+fn square_corners(a: i32, b: i32, n: i32) -> (f64, f64, f64, f64) {
+    let (a, b, n) = (f64::from(a), f64::from(b), f64::from(n));
+    (a + 0.5, b + 0.5, a + n + 0.5, b + n + 0.5)
+}
+
+/// Square-local pixel coordinates `(c − a, r − b)`, `None` outside the `n`×`n` pixels
+/// whose centres lie on or inside the square.
+fn square_local(c: i64, r: i64, a: i64, b: i64, n: i64) -> Option<(i64, i64)> {
+    let (i, j) = (c - a, r - b);
+    (i >= 0 && j >= 0 && i < n && j < n).then_some((i, j))
+}
+
 /// A square with corners on pixel centres, split along its anti-diagonal (which runs
 /// through pixel centres). Square `[a+0.5, a+n+0.5] × [b+0.5, b+n+0.5]`; local pixel
 /// coordinates `i = c − a`, `j = r − b`.
@@ -797,20 +811,13 @@ fn fill_rule_square_split_along_the_anti_diagonal() {
         (128, 120, 3, 10),
         (64, 7, 50, 14),
     ] {
-        let (x0, y0, x1, y1) = (
-            f64::from(a) + 0.5,
-            f64::from(b) + 0.5,
-            f64::from(a + n) + 0.5,
-            f64::from(b + n) + 0.5,
-        );
+        let (x0, y0, x1, y1) = square_corners(a, b, n);
         let t0 = [(x0, y0), (x1, y0), (x0, y1)];
         let t1 = [(x1, y1), (x0, y1), (x1, y0)];
         let (a, b, n) = (i64::from(a), i64::from(b), i64::from(n));
         check_owners(size, t0, t1, |c, r| {
-            let (i, j) = (c - a, r - b);
-            if i < 0 || j < 0 || i >= n || j >= n {
-                None
-            } else if i + j < n {
+            let (i, j) = square_local(c, r, a, b, n)?;
+            if i + j < n {
                 Some(0)
             } else {
                 Some(1)
@@ -831,20 +838,13 @@ fn fill_rule_square_split_along_the_main_diagonal() {
         (128, 3, 120, 10),
         (64, 50, 7, 14),
     ] {
-        let (x0, y0, x1, y1) = (
-            f64::from(a) + 0.5,
-            f64::from(b) + 0.5,
-            f64::from(a + n) + 0.5,
-            f64::from(b + n) + 0.5,
-        );
+        let (x0, y0, x1, y1) = square_corners(a, b, n);
         let t0 = [(x0, y0), (x1, y0), (x1, y1)];
         let t1 = [(x0, y0), (x1, y1), (x0, y1)];
         let (a, b, n) = (i64::from(a), i64::from(b), i64::from(n));
         check_owners(size, t0, t1, |c, r| {
-            let (i, j) = (c - a, r - b);
-            if i < 0 || j < 0 || i >= n || j >= n {
-                None
-            } else if j <= i {
+            let (i, j) = square_local(c, r, a, b, n)?;
+            if j <= i {
                 Some(0)
             } else {
                 Some(1)

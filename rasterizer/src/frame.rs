@@ -260,9 +260,9 @@ impl<S: QuadShader<N>, const N: usize> TileContext<'_, '_, S, N> {
             }
             return (stats, local);
         }
-        let TileScratch { depth, color } = scratch;
-        depth.fill(self.settings.clear_depth);
-        color.fill(self.settings.clear);
+        scratch.depth.fill(self.settings.clear_depth);
+        scratch.color.fill(self.settings.clear);
+        let origin = (i64::from(slot.x), i64::from(slot.y));
         let area = Rect {
             x0: i64::from(slot.x),
             y0: i64::from(slot.y),
@@ -275,14 +275,14 @@ impl<S: QuadShader<N>, const N: usize> TileContext<'_, '_, S, N> {
             let shader = self.draws[self.owner[index] as usize].shader;
             stats.blocks_full += raster_tile(tri, &area, entry & FULL_TILE != 0, |x, y, m| {
                 shade_quad(
-                    tri, shader, &mut local, &mut stats, slot, depth, color, x, y, m,
+                    tri, shader, &mut local, &mut stats, scratch, origin, x, y, m,
                 );
             });
         }
         let ts = TILE_SIZE as usize;
         for (r, row) in slot.rows.iter_mut().enumerate() {
             let n = row.len();
-            row.copy_from_slice(&color[r * ts..r * ts + n]);
+            row.copy_from_slice(&scratch.color[r * ts..r * ts + n]);
         }
         (stats, local)
     }
@@ -296,9 +296,8 @@ fn shade_quad<S: QuadShader<N>, const N: usize>(
     shader: &S,
     local: &mut S::Local,
     stats: &mut FrameStats,
-    slot: &TileSlot<'_>,
-    depth: &mut DepthTile,
-    color: &mut ColorTile,
+    scratch: &mut TileScratch,
+    origin: (i64, i64),
     x: i64,
     y: i64,
     coverage: u8,
@@ -306,12 +305,12 @@ fn shade_quad<S: QuadShader<N>, const N: usize>(
     stats.pixels_covered += u64::from(coverage.count_ones());
     let (fx, fy) = (x as f64, y as f64);
     let z = tri.z.lanes(fx, fy);
-    let lx = (x - i64::from(slot.x)) as usize;
-    let ly = (y - i64::from(slot.y)) as usize;
+    let lx = (x - origin.0) as usize;
+    let ly = (y - origin.1) as usize;
     let ts = TILE_SIZE as usize;
     let base = ly * ts + lx;
     // One slice covering the quad's two rows: one bounds check for all four lanes.
-    let d = &mut depth[base..=base + ts + 1];
+    let d = &mut scratch.depth[base..=base + ts + 1];
     let old = Vec4::new(d[0], d[1], d[ts], d[ts + 1]);
     let live = coverage & z.cmplt(old).bitmask() as u8;
     if live == 0 {
@@ -332,7 +331,7 @@ fn shade_quad<S: QuadShader<N>, const N: usize>(
     stats.quads += 1;
     stats.pixels_written += u64::from(n);
     stats.helper_pixels += u64::from(4 - n);
-    let (top, bottom) = color[base..=base + ts + 1].split_at_mut(ts);
+    let (top, bottom) = scratch.color[base..=base + ts + 1].split_at_mut(ts);
     for lane in 0..4 {
         if live >> lane & 1 == 1 {
             let off = (lane & 1) + (lane >> 1) * ts;

@@ -16,14 +16,47 @@ use glam::{DVec2, Vec4};
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Plane {
     /// Value at the centre of pixel (0, 0).
-    pub c: f64,
+    c: f64,
     /// Change per pixel to the right.
-    pub dx: f64,
+    dx: f64,
     /// Change per pixel downward.
-    pub dy: f64,
+    dy: f64,
+    /// Offsets of the quad lanes TL, TR, BL, BR from TL: `(0, dx, dy, dx + dy)` in
+    /// `f32`, derived once per triangle.
+    lane_offsets: Vec4,
 }
 
 impl Plane {
+    /// The plane `c + dx·px + dy·py`.
+    #[must_use]
+    pub fn new(c: f64, dx: f64, dy: f64) -> Plane {
+        let (x, y) = (dx as f32, dy as f32);
+        Plane {
+            c,
+            dx,
+            dy,
+            lane_offsets: Vec4::new(0.0, x, y, x + y),
+        }
+    }
+
+    /// A plane with the same value everywhere.
+    #[must_use]
+    pub fn constant(c: f64) -> Plane {
+        Plane::new(c, 0.0, 0.0)
+    }
+
+    /// Change per pixel to the right.
+    #[must_use]
+    pub fn dx(&self) -> f64 {
+        self.dx
+    }
+
+    /// Change per pixel downward.
+    #[must_use]
+    pub fn dy(&self) -> f64 {
+        self.dy
+    }
+
     /// The plane through three (position, value) pairs, positions in continuous window
     /// coordinates (pixel centres at half-integers). `None` when the positions are
     /// collinear or the result is not finite.
@@ -39,8 +72,7 @@ impl Plane {
         let dx = (d1 * e2.y - d2 * e1.y) / det;
         let dy = (d2 * e1.x - d1 * e2.x) / det;
         let c = f[0] + dx * (0.5 - p[0].x) + dy * (0.5 - p[0].y);
-        let plane = Plane { c, dx, dy };
-        (c.is_finite() && dx.is_finite() && dy.is_finite()).then_some(plane)
+        (c.is_finite() && dx.is_finite() && dy.is_finite()).then(|| Plane::new(c, dx, dy))
     }
 
     /// Value at the centre of pixel `(px, py)`.
@@ -56,18 +88,7 @@ impl Plane {
     #[inline]
     #[must_use]
     pub fn lanes(&self, px: f64, py: f64) -> Vec4 {
-        let (dx, dy) = (self.dx as f32, self.dy as f32);
-        Vec4::splat(self.at(px, py) as f32) + Vec4::new(0.0, dx, dy, dx + dy)
-    }
-
-    /// Values at the four pixels of the quad whose top-left pixel is `(px, py)`,
-    /// in lane order TL, TR, BL, BR.
-    #[inline]
-    #[must_use]
-    pub fn quad(&self, px: f64, py: f64) -> [f64; 4] {
-        let tl = self.at(px, py);
-        let tr = tl + self.dx;
-        [tl, tr, tl + self.dy, tr + self.dy]
+        Vec4::splat(self.at(px, py) as f32) + self.lane_offsets
     }
 }
 
@@ -98,14 +119,12 @@ mod tests {
         // f = 3 + 2x - 0.5y
         let f = p.map(|q| 3.0 + 2.0 * q.x - 0.5 * q.y);
         let pl = Plane::through(p, f).unwrap();
-        assert!((pl.dx - 2.0).abs() < 1e-12 && (pl.dy + 0.5).abs() < 1e-12);
+        assert!((pl.dx() - 2.0).abs() < 1e-12 && (pl.dy() + 0.5).abs() < 1e-12);
         // Pixel (9.5, 19.5)'s centre is (10, 20) → f = 3 + 20 - 10 = 13.
         assert!((pl.at(9.5, 19.5) - 13.0).abs() < 1e-9);
-        let q = pl.quad(4.0, 6.0);
-        assert!((q[3] - q[0] - 1.5).abs() < 1e-12);
         let l = pl.lanes(4.0, 6.0);
-        assert_eq!(l.x, q[0] as f32);
-        assert_eq!(l.w - l.x, 1.5);
+        assert_eq!(l.x, pl.at(4.0, 6.0) as f32);
+        assert_eq!((l.y - l.x, l.z - l.x, l.w - l.x), (2.0, -0.5, 1.5));
     }
 
     #[test]

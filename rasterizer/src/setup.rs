@@ -189,11 +189,7 @@ impl Viewport {
         let plane = |f: [f64; 3]| {
             Plane::through(pos, f)
                 .or_else(|| Plane::through(snapped, f))
-                .unwrap_or(Plane {
-                    c: f[0],
-                    dx: 0.0,
-                    dy: 0.0,
-                })
+                .unwrap_or_else(|| Plane::constant(f[0]))
         };
         let oow = plane(w.map(|v| v.oow));
         let z = plane(w.map(|v| v.z));

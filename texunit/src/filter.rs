@@ -6,7 +6,7 @@
 
 use glam::Vec4;
 
-use crate::sampler::{Filter, Wrap};
+use crate::sampler::{Filter, Sampler, Wrap};
 use crate::texture::Texture;
 
 mod bilinear;
@@ -42,13 +42,5 @@ pub trait Kernel: Copy + Send + Sync + 'static {
     /// Samples the four lanes of a quad at once (`s[i], t[i]` for lane `i`). Lanes
     /// outside `mask` return zero. Bit-identical to calling [`Kernel::sample`] per
     /// live lane; this is the path the renderer uses.
-    fn sample4(
-        tex: &Texture,
-        wrap_s: Wrap,
-        wrap_t: Wrap,
-        sub_texel_bits: u8,
-        s: [f32; 4],
-        t: [f32; 4],
-        mask: u8,
-    ) -> [Vec4; 4];
+    fn sample4(tex: &Texture, sampler: &Sampler, s: [f32; 4], t: [f32; 4], mask: u8) -> [Vec4; 4];
 }

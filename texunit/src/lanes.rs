@@ -28,6 +28,14 @@ fn to_u32(v: Vec4) -> [u32; 4] {
         .map(|x| x.to_bits() & 0x7F_FFFF)
 }
 
+/// `f(i)` for every lane `i` set in `mask` (bit `i`), zero for the other lanes: the
+/// quad's helper lanes are addressed (their coordinates exist) but never fetched.
+#[inline(always)]
+#[must_use]
+pub fn for_live_lanes(mask: u8, mut f: impl FnMut(usize) -> Vec4) -> [Vec4; 4] {
+    core::array::from_fn(|i| if mask >> i & 1 == 1 { f(i) } else { Vec4::ZERO })
+}
+
 /// `floor(u)` per lane with NaN replaced by `0`.
 #[inline]
 #[must_use]

@@ -72,15 +72,7 @@ pub fn sample_quad_with<K: Kernel, C: Counters>(
     counters.add_lookups(live);
     counters.add_texel_fetches(live * K::FETCHES);
 
-    K::sample4(
-        tex,
-        sampler.wrap_s,
-        sampler.wrap_t,
-        sampler.sub_texel_bits,
-        q.s,
-        q.t,
-        mask,
-    )
+    K::sample4(tex, sampler, q.s, q.t, mask)
 }
 
 /// The filter `sample_quad` uses for quad `q`.

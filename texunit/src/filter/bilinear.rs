@@ -6,8 +6,8 @@ use glam::Vec4;
 use crate::address::Axis;
 use crate::filter::taps::linear_taps;
 use crate::filter::Kernel;
-use crate::lanes::{floor4, wrap4};
-use crate::sampler::{clamp_sub_texel_bits, Filter, Wrap};
+use crate::lanes::{floor4, for_live_lanes, wrap4};
+use crate::sampler::{clamp_sub_texel_bits, Filter, Sampler, Wrap};
 use crate::texture::Texture;
 use crate::unorm::{texel_to_vec4_raw, UNORM8_SCALE};
 
@@ -66,25 +66,14 @@ impl Kernel for BilinearKernel {
     }
 
     #[inline]
-    fn sample4(
-        tex: &Texture,
-        wrap_s: Wrap,
-        wrap_t: Wrap,
-        sub_texel_bits: u8,
-        s: [f32; 4],
-        t: [f32; 4],
-        mask: u8,
-    ) -> [Vec4; 4] {
-        let bits = u32::from(clamp_sub_texel_bits(sub_texel_bits));
+    fn sample4(tex: &Texture, sampler: &Sampler, s: [f32; 4], t: [f32; 4], mask: u8) -> [Vec4; 4] {
+        let bits = u32::from(clamp_sub_texel_bits(sampler.sub_texel_bits));
         let one = (1u32 << bits) as f32;
         let (ax, ay) = (tex.axis_s(), tex.axis_t());
-        let (x0, x1, a) = taps4(ax, wrap_s, Vec4::from(s), bits);
-        let (y0, y1, b) = taps4(ay, wrap_t, Vec4::from(t), bits);
+        let (x0, x1, a) = taps4(ax, sampler.wrap_s, Vec4::from(s), bits);
+        let (y0, y1, b) = taps4(ay, sampler.wrap_t, Vec4::from(t), bits);
         let scale = UNORM8_SCALE * one * one;
-        core::array::from_fn(|i| {
-            if mask >> i & 1 == 0 {
-                return Vec4::ZERO;
-            }
+        for_live_lanes(mask, |i| {
             let (a1, b1) = (a[i], b[i]);
             let (a0, b0) = (one - a1, one - b1);
             let row0 = texel_to_vec4_raw(tex.fetch(x0[i], y0[i])) * a0

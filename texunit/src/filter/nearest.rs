@@ -4,8 +4,8 @@ use glam::Vec4;
 
 use crate::address::{floor_to_i64, Axis};
 use crate::filter::Kernel;
-use crate::lanes::{floor4, wrap4};
-use crate::sampler::{Filter, Wrap};
+use crate::lanes::{floor4, for_live_lanes, wrap4};
+use crate::sampler::{Filter, Sampler, Wrap};
 use crate::texture::Texture;
 use crate::unorm::texel_to_vec4;
 
@@ -42,25 +42,11 @@ impl Kernel for NearestKernel {
     }
 
     #[inline]
-    fn sample4(
-        tex: &Texture,
-        wrap_s: Wrap,
-        wrap_t: Wrap,
-        _sub_texel_bits: u8,
-        s: [f32; 4],
-        t: [f32; 4],
-        mask: u8,
-    ) -> [Vec4; 4] {
+    fn sample4(tex: &Texture, sampler: &Sampler, s: [f32; 4], t: [f32; 4], mask: u8) -> [Vec4; 4] {
         let (ax, ay) = (tex.axis_s(), tex.axis_t());
-        let x = wrap4(ax, wrap_s, floor4(Vec4::from(s) * ax.size_f32()));
-        let y = wrap4(ay, wrap_t, floor4(Vec4::from(t) * ay.size_f32()));
-        core::array::from_fn(|i| {
-            if mask >> i & 1 == 1 {
-                texel_to_vec4(tex.fetch(x[i], y[i]))
-            } else {
-                Vec4::ZERO
-            }
-        })
+        let x = wrap4(ax, sampler.wrap_s, floor4(Vec4::from(s) * ax.size_f32()));
+        let y = wrap4(ay, sampler.wrap_t, floor4(Vec4::from(t) * ay.size_f32()));
+        for_live_lanes(mask, |i| texel_to_vec4(tex.fetch(x[i], y[i])))
     }
 }
 
