@@ -5,11 +5,17 @@
 //! the "Scene specification" section of `shared/peers/README.md`. Nothing here reads
 //! those files.
 
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use glam::{DVec3, Vec2, Vec3};
 
+use crate::color::Rgba;
+use crate::primitive::uv_sphere;
+use crate::procedural::{Checker, Procedural, Solid};
 use crate::scene::{check_size, Camera, Material, Mesh, Scene, Vertex};
+use crate::scene_file::{parse_scene, Files, SizeOverride};
+use crate::settings::SceneRender;
 use crate::{checker_texture, SceneError};
 
 /// Vertical field of view, degrees (peer `FOVY_DEG`).
@@ -62,6 +68,41 @@ const NAMES: &[(&str, &str)] = &[
         "sphere",
         "UV sphere, 64x32 segments, 3968 triangles, seen from above the equator (peer scene \"mesh\")",
     ),
+    (
+        "zoneplate",
+        "radial chirp cos(k r²) (procedural, exact) on a plane seen at an angle: every frequency in one image",
+    ),
+    (
+        "jaggies",
+        "black slivers and edges at shallow slopes on white: the jagged boundaries of edge aliasing",
+    ),
+    (
+        "moire",
+        "fine stripes and an in-plane tilted checker on a ground plane: Moire patterns under regular sampling",
+    ),
+    (
+        "curves",
+        "thin curved lines on a plane at a grazing angle (the Feline paper's test): trilinear blurs them",
+    ),
+    (
+        "knot",
+        "textured OBJ mesh from scenes/assets (torus knot, 4800 triangles, map_Kd PNG + Kd base plate)",
+    ),
+];
+
+/// Built-in scenes described by TOML files compiled into the program, with the files
+/// they name (paths as written, relative to `scenes/builtin/`).
+const TOML_SCENES: &[(&str, &str)] = &[
+    ("zoneplate", include_str!("../builtin/zoneplate.toml")),
+    ("moire", include_str!("../builtin/moire.toml")),
+    ("curves", include_str!("../builtin/curves.toml")),
+    ("knot", include_str!("../builtin/knot.toml")),
+];
+
+const EMBEDDED_FILES: &[(&str, &[u8])] = &[
+    ("../assets/knot.obj", include_bytes!("../assets/knot.obj")),
+    ("../assets/knot.mtl", include_bytes!("../assets/knot.mtl")),
+    ("../assets/knot.png", include_bytes!("../assets/knot.png")),
 ];
 
 /// The built-in scenes: `(name, one-line description)`.
@@ -73,9 +114,23 @@ pub fn builtin_names() -> &'static [(&'static str, &'static str)] {
 /// `width / height`; the peer uses 1920x1080). `"mesh"` (the peer's name) is accepted as
 /// an alias of `"sphere"`.
 pub fn builtin(name: &str, width: u32, height: u32) -> Result<Scene, SceneError> {
+    if let Some((_, text)) = TOML_SCENES.iter().find(|(n, _)| *n == name) {
+        let path = PathBuf::from(format!("<built-in {name}>"));
+        return parse_scene(
+            text,
+            &path,
+            name,
+            Files::Embedded(EMBEDDED_FILES),
+            SizeOverride {
+                width: Some(width),
+                height: Some(height),
+            },
+        );
+    }
     let (scene_name, mesh, eye, target) = match name {
         "plane" => ("plane", plane_mesh(), PLANE_EYE, PLANE_TARGET),
         "sphere" | "mesh" => ("sphere", sphere_mesh(), SPHERE_EYE, SPHERE_TARGET),
+        "jaggies" => return jaggies(width, height),
         _ => {
             return Err(SceneError::UnknownScene {
                 name: name.to_string(),
@@ -103,15 +158,81 @@ pub fn builtin(name: &str, width: u32, height: u32) -> Result<Scene, SceneError>
         camera,
         meshes: vec![mesh],
         materials: vec![checker_material()],
+        render: SceneRender::default(),
+    })
+}
+
+/// `jaggies`: in the z = 0 plane, seen head-on from +z (the view spans about
+/// 3.2 x 1.8 units at 16:9): a fan of 24 slivers 0.35° wide from the lower-left corner,
+/// a large triangle with a nearly horizontal and a nearly vertical edge, and a thin bar
+/// rising 1 unit in 17. Solid black on white.
+fn jaggies(width: u32, height: u32) -> Result<Scene, SceneError> {
+    check_size(width, height)?;
+    let mut vertices = Vec::new();
+    let mut indices = Vec::new();
+    let mut tri = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
+        let base = vertices.len() as u32;
+        for p in [a, b, c] {
+            vertices.push(Vertex {
+                position: Vec3::new(p[0] as f32, p[1] as f32, 0.0),
+                uv: Vec2::splat(0.5),
+            });
+        }
+        indices.extend_from_slice(&[base, base + 1, base + 2]);
+    };
+    let centre = [-1.5, -0.8];
+    for k in 0..24 {
+        let angle = (2.0 + f64::from(k) * 3.6_f64).to_radians();
+        let half = 0.175_f64.to_radians();
+        let len = 2.3;
+        let ray = |a: f64| [centre[0] + len * a.cos(), centre[1] + len * a.sin()];
+        tri(centre, ray(angle - half), ray(angle + half));
+    }
+    tri([0.2, 0.1], [1.55, 0.15], [0.25, 0.85]);
+    let (x0, x1, y0, slope, thick) = (0.2, 1.55, -0.5, 1.0 / 17.0, 0.012);
+    let y1 = y0 + (x1 - x0) * slope;
+    tri([x0, y0], [x1, y1], [x1, y1 + thick]);
+    tri([x0, y0], [x1, y1 + thick], [x0, y0 + thick]);
+    let aspect = f64::from(width) / f64::from(height);
+    let eye_z = 0.9 / 30f64.to_radians().tan();
+    let camera = Camera::look_at_perspective(
+        DVec3::new(0.0, 0.0, eye_z),
+        DVec3::ZERO,
+        DVec3::Y,
+        60.0,
+        aspect,
+        0.1,
+        10.0,
+    );
+    let black = Procedural::Solid(Solid {
+        color: Rgba([0.0, 0.0, 0.0, 1.0]),
+    });
+    let texture = black.texture(1, 1)?;
+    Ok(Scene {
+        name: "jaggies".to_string(),
+        width,
+        height,
+        clear_rgba8: [255, 255, 255, 255],
+        camera,
+        meshes: vec![Mesh {
+            name: "slivers".to_string(),
+            vertices,
+            indices,
+            material: 0,
+        }],
+        materials: vec![Material {
+            procedural: Some(black),
+            ..Material::new("black", Arc::new(texture))
+        }],
+        render: SceneRender::default(),
     })
 }
 
 /// The material of both built-in scenes: the checker, REPEAT in u and v.
 pub fn checker_material() -> Material {
     Material {
-        name: "checker".to_string(),
-        texture: Arc::new(checker_texture()),
-        wrap: texunit::Wrap::Repeat,
+        procedural: Some(Procedural::Checker(Checker::peer())),
+        ..Material::new("checker", Arc::new(checker_texture()))
     }
 }
 
@@ -140,38 +261,13 @@ pub fn plane_mesh() -> Mesh {
 /// The peer's `make_sphere`: a 65x33 vertex grid (seam column and pole rows duplicated),
 /// vertex `(i, j)` at index `j * 65 + i`, computed in f64 and rounded to f32 as numpy does.
 pub fn sphere_mesh() -> Mesh {
-    let mut vertices = Vec::with_capacity(((SPHERE_SLICES + 1) * (SPHERE_STACKS + 1)) as usize);
-    for j in 0..=SPHERE_STACKS {
-        // Same operation order as the Python: math.pi * j / SPHERE_STACKS.
-        let theta = std::f64::consts::PI * f64::from(j) / f64::from(SPHERE_STACKS);
-        for i in 0..=SPHERE_SLICES {
-            let phi = 2.0 * std::f64::consts::PI * f64::from(i) / f64::from(SPHERE_SLICES);
-            let x = -SPHERE_RADIUS * theta.sin() * phi.sin();
-            let y = SPHERE_RADIUS * theta.cos();
-            let z = -SPHERE_RADIUS * theta.sin() * phi.cos();
-            let u = SPHERE_U_REPEAT * f64::from(i) / f64::from(SPHERE_SLICES);
-            let v = SPHERE_V_REPEAT * f64::from(j) / f64::from(SPHERE_STACKS);
-            vertices.push(Vertex {
-                position: Vec3::new(x as f32, y as f32, z as f32),
-                uv: Vec2::new(u as f32, v as f32),
-            });
-        }
-    }
-    let vid = |i: u32, j: u32| j * (SPHERE_SLICES + 1) + i;
-    let mut indices = Vec::with_capacity((SPHERE_SLICES * (2 * SPHERE_STACKS - 2) * 3) as usize);
-    for j in 0..SPHERE_STACKS {
-        for i in 0..SPHERE_SLICES {
-            let (a, b, c, d) = (vid(i, j), vid(i, j + 1), vid(i + 1, j + 1), vid(i + 1, j));
-            if j != SPHERE_STACKS - 1 {
-                // (a,b,c) is degenerate at the south pole
-                indices.extend_from_slice(&[a, b, c]);
-            }
-            if j != 0 {
-                // (a,c,d) is degenerate at the north pole
-                indices.extend_from_slice(&[a, c, d]);
-            }
-        }
-    }
+    let (vertices, indices) = uv_sphere(
+        SPHERE_RADIUS,
+        SPHERE_SLICES,
+        SPHERE_STACKS,
+        SPHERE_U_REPEAT,
+        SPHERE_V_REPEAT,
+    );
     Mesh {
         name: "sphere".to_string(),
         vertices,
@@ -388,7 +484,7 @@ mod tests {
 
     #[test]
     fn both_scenes_share_settings() {
-        for (name, _) in builtin_names() {
+        for name in ["plane", "sphere"] {
             let s = builtin(name, 1920, 1080).unwrap();
             assert_eq!((s.width, s.height), (1920, 1080));
             assert_eq!(s.clear_rgba8, [64, 128, 192, 255]);
@@ -403,7 +499,7 @@ mod tests {
             assert!((p.x_axis.x - 0.9742786).abs() < 1e-7);
             // Debug output names the texture size but never dumps texels.
             let dbg = format!("{mat:?}");
-            assert!(dbg.contains("1024x1024") && dbg.len() < 200, "{dbg}");
+            assert!(dbg.contains("1024x1024") && dbg.len() < 600, "{dbg}");
         }
     }
 
@@ -423,7 +519,10 @@ mod tests {
         match builtin("teapot", 640, 480) {
             Err(SceneError::UnknownScene { name, known }) => {
                 assert_eq!(name, "teapot");
-                assert_eq!(known, vec!["plane".to_string(), "sphere".to_string()]);
+                assert_eq!(
+                    known,
+                    NAMES.iter().map(|(n, _)| n.to_string()).collect::<Vec<_>>()
+                );
             }
             other => panic!("expected UnknownScene, got {other:?}"),
         }
@@ -445,11 +544,190 @@ mod tests {
     #[test]
     fn names_have_descriptions() {
         let names = builtin_names();
-        assert_eq!(names.len(), 2);
-        assert_eq!(names[0].0, "plane");
-        assert_eq!(names[1].0, "sphere");
+        let list: Vec<&str> = names.iter().map(|(n, _)| *n).collect();
+        assert_eq!(
+            list,
+            [
+                "plane",
+                "sphere",
+                "zoneplate",
+                "jaggies",
+                "moire",
+                "curves",
+                "knot"
+            ]
+        );
         assert!(names
             .iter()
             .all(|(_, d)| !d.is_empty() && !d.contains('\n')));
+    }
+
+    /// Fraction of the vertices that land inside the view (in front of the camera, NDC
+    /// x and y within ±1).
+    fn visible_fraction(s: &Scene) -> f64 {
+        let vp = s.camera.view_proj();
+        let (mut inside, mut n) = (0usize, 0usize);
+        for m in &s.meshes {
+            for v in &m.vertices {
+                let p = v.position.as_dvec3();
+                let q = vp * DVec4::new(p.x, p.y, p.z, 1.0);
+                n += 1;
+                if q.w > 0.0 && (q.x / q.w).abs() <= 1.0 && (q.y / q.w).abs() <= 1.0 {
+                    inside += 1;
+                }
+            }
+        }
+        inside as f64 / n as f64
+    }
+
+    #[test]
+    fn every_builtin_builds_and_is_in_view() {
+        for (name, _) in builtin_names() {
+            let s = builtin(name, 640, 360).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(s.name, *name);
+            assert_eq!((s.width, s.height), (640, 360));
+            assert!(s.validate().is_ok(), "{name}");
+            assert!(s.triangle_count() > 0, "{name}");
+            assert!(
+                visible_fraction(&s) > 0.2,
+                "{name}: {}",
+                visible_fraction(&s)
+            );
+        }
+    }
+
+    #[test]
+    fn aliasing_scenes_use_exact_procedural_textures() {
+        let z = builtin("zoneplate", 640, 360).unwrap();
+        let m = &z.materials[z.meshes[0].material];
+        let p = m.procedural.as_ref().unwrap();
+        assert!(matches!(p, Procedural::ZonePlate(_)));
+        assert_eq!(m.texture.width(), 1024);
+        // The rasterised texture is the continuous signal at texel centres.
+        let c = crate::color::unit_to_byte;
+        assert_eq!(
+            m.texture.texel(700, 300),
+            p.eval(700.5 / 1024.0, 300.5 / 1024.0).map(c)
+        );
+        let moire = builtin("moire", 640, 360).unwrap();
+        let kinds: Vec<&str> = moire
+            .meshes
+            .iter()
+            .map(|mesh| {
+                moire.materials[mesh.material]
+                    .procedural
+                    .as_ref()
+                    .unwrap()
+                    .kind()
+            })
+            .collect();
+        assert_eq!(kinds, ["stripes", "checker"]);
+        let curves = builtin("curves", 640, 360).unwrap();
+        assert_eq!(
+            curves.materials[0]
+                .procedural
+                .as_ref()
+                .map(Procedural::kind),
+            Some("curves")
+        );
+        // jaggies: thin triangles (area / longest edge² small) and white background.
+        let j = builtin("jaggies", 640, 360).unwrap();
+        assert_eq!(j.clear_rgba8, [255; 4]);
+        let m = &j.meshes[0];
+        let thin = m
+            .triangles()
+            .filter(|[a, b, c]| {
+                let p = |k: u32| m.vertices[k as usize].position;
+                let (a, b, c) = (p(*a), p(*b), p(*c));
+                let area = (b - a).cross(c - a).length() * 0.5;
+                let longest = (b - a).length().max((c - b).length()).max((a - c).length());
+                area / (longest * longest) < 0.01
+            })
+            .count();
+        assert!(thin >= 24, "{thin}");
+    }
+
+    #[test]
+    fn knot_is_a_textured_obj_with_two_materials() {
+        let s = builtin("knot", 640, 360).unwrap();
+        assert_eq!(s.meshes.len(), 2);
+        assert_eq!(s.meshes[0].name, "knot");
+        assert_eq!(s.meshes[0].triangle_count(), 4800);
+        assert!(s.triangle_count() > 4000);
+        let knot = &s.materials[s.meshes[0].material];
+        assert_eq!(knot.name, "knot");
+        assert_eq!(knot.color_space, crate::ColorSpace::Srgb);
+        assert_eq!((knot.texture.width(), knot.texture.height()), (256, 128));
+        assert_eq!(
+            knot.texture.texel(3, 40),
+            crate::knot_asset::knot_texel(3, 40)
+        );
+        let base = &s.materials[s.meshes[1].material];
+        assert_eq!(base.name, "base");
+        assert_eq!(base.texture.texel(0, 0), [89, 84, 77, 255]);
+        // v was flipped once: the OBJ writes vt v = 1 - t.
+        let v = s.meshes[0]
+            .vertices
+            .iter()
+            .map(|v| v.uv.y)
+            .fold(0.0, f32::max);
+        assert!((v - 1.0).abs() < 1e-6);
+        // The same scene file loads from disk, with the same result.
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("builtin/knot.toml");
+        let disk = crate::load_scene_file(
+            &dir,
+            SizeOverride {
+                width: Some(640),
+                height: Some(360),
+            },
+        )
+        .unwrap();
+        assert_eq!(disk.meshes, s.meshes);
+        assert!(disk.materials[0].texture == knot.texture);
+    }
+
+    #[test]
+    fn committed_knot_assets_are_the_generators_output() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets");
+        let read = |f: &str| std::fs::read(dir.join(f)).unwrap();
+        assert!(read("knot.obj") == crate::knot_asset::knot_obj().into_bytes());
+        assert!(read("knot.mtl") == crate::knot_asset::knot_mtl().into_bytes());
+        let png = image::load_from_memory(&read("knot.png"))
+            .unwrap()
+            .to_rgba8();
+        let (w, h) = crate::knot_asset::KNOT_TEXTURE;
+        assert_eq!(png.dimensions(), (w, h));
+        for (x, y, p) in png.enumerate_pixels() {
+            assert_eq!(p.0, crate::knot_asset::knot_texel(x, y));
+        }
+        let total: u64 = ["knot.obj", "knot.mtl", "knot.png"]
+            .iter()
+            .map(|f| read(f).len() as u64)
+            .sum();
+        assert!(total < 1 << 20, "assets are {total} bytes");
+        // The tube faces outward: each triangle's normal points away from the centre line.
+        let s = builtin("knot", 64, 64).unwrap();
+        let m = &s.meshes[0];
+        let line: Vec<DVec3> = (0..2000)
+            .map(|k| {
+                let a = std::f64::consts::TAU * f64::from(k) / 2000.0;
+                let r = 2.0 + (3.0 * a).cos();
+                DVec3::new(r * (2.0 * a).cos(), (3.0 * a).sin(), r * (2.0 * a).sin())
+            })
+            .collect();
+        for [a, b, c] in m.triangles() {
+            let p = |k: u32| m.vertices[k as usize].position.as_dvec3();
+            let (a, b, c) = (p(a), p(b), p(c));
+            let centroid = (a + b + c) / 3.0;
+            let near = line
+                .iter()
+                .min_by(|x, y| {
+                    (**x - centroid)
+                        .length_squared()
+                        .total_cmp(&(**y - centroid).length_squared())
+                })
+                .unwrap();
+            assert!((b - a).cross(c - a).dot(centroid - *near) > 0.0);
+        }
     }
 }

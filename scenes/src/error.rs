@@ -65,4 +65,47 @@ pub enum SceneError {
         /// Requested height in pixels.
         height: u32,
     },
+    /// A texture file is not a readable image.
+    #[error("cannot decode texture {}: {message}", .path.display())]
+    TextureFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A texture file is larger than the limit.
+    #[error(
+        "texture {} is {width}x{height}, larger than the limit of {max} pixels per side",
+        .path.display()
+    )]
+    TextureTooLarge {
+        /// The file.
+        path: PathBuf,
+        /// Its width.
+        width: u32,
+        /// Its height.
+        height: u32,
+        /// The limit ([`MAX_IMAGE_SIDE`](crate::image_texture::MAX_IMAGE_SIDE)).
+        max: u32,
+    },
+    /// A scene file is not valid TOML or does not match the scene format.
+    #[error("{}:{line}:{column}: {message}", .path.display())]
+    SceneSyntax {
+        /// The scene file.
+        path: PathBuf,
+        /// 1-based line of the error.
+        line: usize,
+        /// 1-based column of the error.
+        column: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A scene file parses but a value is unusable.
+    #[error("{}: {message}", .path.display())]
+    SceneValue {
+        /// The scene file.
+        path: PathBuf,
+        /// What is wrong (names the key).
+        message: String,
+    },
 }

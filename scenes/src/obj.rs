@@ -1,18 +1,42 @@
 //! Wavefront OBJ loading (through `tobj`) and a scene around a loaded mesh.
 
 use std::path::Path;
-use std::sync::Arc;
 
 use glam::{DVec3, Vec2, Vec3};
 
 use crate::builtin::CLEAR_RGBA8;
-use crate::scene::{check_size, Camera, Material, Mesh, Scene, Vertex};
-use crate::{checker_texture, SceneError};
+use crate::scene::{check_size, Camera, Mesh, Scene, Vertex};
+use crate::uv_projection::UvProjection;
+use crate::SceneError;
 
 /// Vertical field of view of [`obj_scene`]'s camera, degrees.
 pub const OBJ_FOVY_DEG: f64 = 60.0;
 /// Elevation of [`obj_scene`]'s camera above the box centre, degrees (seen from +z).
 pub const OBJ_ELEVATION_DEG: f64 = 20.0;
+
+/// What [`parse_obj`] returns: the meshes, the MTL materials they refer to, and for
+/// each mesh the index of its material in `materials` (`None`: no `usemtl`, or a name
+/// the material libraries do not define).
+#[derive(Clone, Debug, Default)]
+pub struct ObjData {
+    /// The meshes; their [`Mesh::material`] is 0 (the caller assigns materials).
+    pub meshes: Vec<Mesh>,
+    /// The materials of the file's `mtllib`s.
+    pub materials: Vec<ObjMaterial>,
+    /// Per mesh: index into `materials`.
+    pub mesh_materials: Vec<Option<usize>>,
+}
+
+/// The part of an MTL material texrast uses.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjMaterial {
+    /// `newmtl` name.
+    pub name: String,
+    /// `map_Kd`, as written in the MTL file (relative to the OBJ file's folder).
+    pub diffuse_map: Option<String>,
+    /// `Kd`.
+    pub diffuse: Option<[f32; 3]>,
+}
 
 /// Loads every object/group of an OBJ file as a triangle mesh (polygons are fanned
 /// into triangles, each distinct `v/vt/vn` triple becomes one vertex).
@@ -26,15 +50,53 @@ pub const OBJ_ELEVATION_DEG: f64 = 20.0;
 /// some face vertex ([`SceneError::MissingUvs`]); a position or uv is NaN/infinite
 /// ([`SceneError::InvalidMesh`]).
 pub fn load_obj(path: &Path) -> Result<Vec<Mesh>, SceneError> {
-    let bytes = std::fs::read(path).map_err(|source| SceneError::Io {
+    let bytes = read(path)?;
+    parse_obj(&bytes, path, None, |_| Ok(Default::default())).map(|d| d.meshes)
+}
+
+/// Loads an OBJ file and the MTL files it names (`mtllib`, relative to the OBJ file's
+/// folder). Meshes without texture coordinates get them from `projection` when it is
+/// given, and are an error ([`SceneError::MissingUvs`]) otherwise. A missing or broken
+/// MTL file is an error naming it.
+pub fn load_obj_with_materials(
+    path: &Path,
+    projection: Option<UvProjection>,
+) -> Result<ObjData, SceneError> {
+    let bytes = read(path)?;
+    let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
+    parse_obj(&bytes, path, projection, |mtl| {
+        let file = dir.join(mtl);
+        match std::fs::read(&file) {
+            Ok(b) => Ok(b),
+            Err(e) => Err(format!(
+                "cannot read material library {}: {e}",
+                file.display()
+            )),
+        }
+    })
+}
+
+fn read(path: &Path) -> Result<Vec<u8>, SceneError> {
+    std::fs::read(path).map_err(|source| SceneError::Io {
         path: path.to_path_buf(),
         source,
-    })?;
+    })
+}
+
+/// Parses OBJ text. `path` names the file in messages; `mtl` returns the bytes of a
+/// material library named by `mtllib` (or a message why it cannot). See
+/// [`load_obj_with_materials`].
+pub fn parse_obj(
+    bytes: &[u8],
+    path: &Path,
+    projection: Option<UvProjection>,
+    mtl: impl FnMut(&Path) -> Result<Vec<u8>, String>,
+) -> Result<ObjData, SceneError> {
     let obj_err = |message: String| SceneError::Obj {
         path: path.to_path_buf(),
         message,
     };
-    let text = std::str::from_utf8(&bytes).map_err(|e| obj_err(format!("not UTF-8 text ({e})")))?;
+    let text = std::str::from_utf8(bytes).map_err(|e| obj_err(format!("not UTF-8 text ({e})")))?;
     // tobj does its own bounds checks, but some out-of-range relative or huge indices
     // overflow its index arithmetic (a panic in debug builds): check every face first,
     // with line numbers.
@@ -47,18 +109,45 @@ pub fn load_obj(path: &Path) -> Result<Vec<Mesh>, SceneError> {
         ignore_lines: true,
     };
     let mut reader = std::io::Cursor::new(text.as_bytes());
-    // Material libraries are not read: texrast's OBJ scenes use the checker texture.
-    let loaded = std::panic::catch_unwind(move || {
-        tobj::load_obj_buf(&mut reader, &options, |_| Ok(Default::default()))
-    })
+    // tobj's material loader is a `Fn`: keep the caller's loader and the first failure
+    // in cells.
+    let mtl = std::cell::RefCell::new(mtl);
+    let mtl_error: std::cell::RefCell<Option<String>> = std::cell::RefCell::new(None);
+    let loaded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        tobj::load_obj_buf(&mut reader, &options, |name| {
+            let bytes = (mtl.borrow_mut())(name);
+            let mut first = mtl_error.borrow_mut();
+            match bytes {
+                Ok(b) => tobj::load_mtl_buf(&mut std::io::Cursor::new(b)).inspect_err(|e| {
+                    first.get_or_insert(format!("material library {}: {e}", name.display()));
+                }),
+                Err(message) => {
+                    first.get_or_insert(message);
+                    Err(tobj::LoadError::OpenFileFailed)
+                }
+            }
+        })
+    }))
     .map_err(|_| obj_err("the OBJ parser failed on this file".to_string()))?;
-    let (models, _materials) = loaded.map_err(|e| obj_err(e.to_string()))?;
+    let (models, materials) = loaded.map_err(|e| obj_err(e.to_string()))?;
+    if let Some(message) = mtl_error.into_inner() {
+        return Err(obj_err(message));
+    }
+    let materials: Vec<ObjMaterial> = materials
+        .unwrap_or_default()
+        .into_iter()
+        .map(|m| ObjMaterial {
+            name: m.name,
+            diffuse_map: m.diffuse_texture,
+            diffuse: m.diffuse,
+        })
+        .collect();
 
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "mesh".to_string());
-    let mut meshes = Vec::new();
+    let mut data = ObjData::default();
     for (k, model) in models.into_iter().enumerate() {
         let m = model.mesh;
         if m.indices.is_empty() {
@@ -70,36 +159,53 @@ pub fn load_obj(path: &Path) -> Result<Vec<Mesh>, SceneError> {
             model.name
         };
         let n = m.positions.len() / 3;
-        if m.texcoords.is_empty() || m.texcoords.len() != 2 * n {
+        let has_uvs = !m.texcoords.is_empty() && m.texcoords.len() == 2 * n;
+        let positions = m
+            .positions
+            .chunks_exact(3)
+            .map(|p| Vec3::new(p[0], p[1], p[2]));
+        let vertices: Vec<Vertex> = if has_uvs {
+            positions
+                .zip(m.texcoords.chunks_exact(2))
+                .map(|(position, t)| Vertex {
+                    position,
+                    uv: Vec2::new(t[0], 1.0 - t[1]),
+                })
+                .collect()
+        } else if projection.is_some() {
+            positions
+                .map(|position| Vertex {
+                    position,
+                    uv: Vec2::ZERO,
+                })
+                .collect()
+        } else {
             return Err(SceneError::MissingUvs {
                 path: path.to_path_buf(),
                 mesh: name,
             });
-        }
-        let vertices = m
-            .positions
-            .chunks_exact(3)
-            .zip(m.texcoords.chunks_exact(2))
-            .map(|(p, t)| Vertex {
-                position: Vec3::new(p[0], p[1], p[2]),
-                uv: Vec2::new(t[0], 1.0 - t[1]),
-            })
-            .collect();
-        let mesh = Mesh {
+        };
+        let mut mesh = Mesh {
             name,
             vertices,
             indices: m.indices,
             material: 0,
         };
         mesh.validate(path)?;
-        meshes.push(mesh);
+        if let (false, Some(p)) = (has_uvs, projection) {
+            p.apply(&mut mesh);
+        }
+        data.meshes.push(mesh);
+        data.mesh_materials
+            .push(m.material_id.filter(|&i| i < materials.len()));
     }
-    if meshes.is_empty() {
+    if data.meshes.is_empty() {
         return Err(obj_err(
             "no triangle faces (`f` lines with 3 or more vertices)".to_string(),
         ));
     }
-    Ok(meshes)
+    data.materials = materials;
+    Ok(data)
 }
 
 /// Checks every `f` line: at least 3 vertices, each `v`, `v/vt`, `v//vn` or `v/vt/vn` with
@@ -183,11 +289,8 @@ pub fn obj_scene(path: &Path, width: u32, height: u32) -> Result<Scene, SceneErr
         clear_rgba8: CLEAR_RGBA8,
         camera,
         meshes,
-        materials: vec![Material {
-            name: "checker".to_string(),
-            texture: Arc::new(checker_texture()),
-            wrap: texunit::Wrap::Repeat,
-        }],
+        materials: vec![crate::builtin::checker_material()],
+        render: crate::settings::SceneRender::default(),
     })
 }
 
@@ -207,7 +310,7 @@ pub fn bounding_box(meshes: &[Mesh]) -> Option<(DVec3, DVec3)> {
     any.then_some((lo, hi))
 }
 
-fn fit_camera(meshes: &[Mesh], aspect: f64) -> Option<Camera> {
+pub(crate) fn fit_camera(meshes: &[Mesh], aspect: f64) -> Option<Camera> {
     let (lo, hi) = bounding_box(meshes)?;
     let centre = (lo + hi) * 0.5;
     let mut radius = (hi - lo).length() * 0.5;

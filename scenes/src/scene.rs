@@ -1,11 +1,13 @@
 //! Scene data types: vertices, meshes, materials, camera.
 
 use std::fmt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use glam::{DMat4, DVec3, DVec4, Mat4, Vec2, Vec3};
 
+use crate::procedural::Procedural;
+use crate::settings::{SamplerSettings, SceneRender};
 use crate::SceneError;
 
 /// Largest accepted image width or height, in pixels.
@@ -107,15 +109,74 @@ impl Mesh {
     }
 }
 
-/// A texture plus how it is addressed.
+/// How a texture's bytes are to be decoded before filtering.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ColorSpace {
+    /// sRGB-encoded: decode to linear before filtering (image files, by default).
+    Srgb,
+    /// Filtered as stored (UNORM): data textures and the procedural ones, by default.
+    #[default]
+    Linear,
+}
+
+impl ColorSpace {
+    /// The name used in scene files.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Srgb => "srgb",
+            Self::Linear => "linear",
+        }
+    }
+}
+
+/// A texture plus how it is addressed and sampled.
 #[derive(Clone)]
 pub struct Material {
     /// Name (for messages).
     pub name: String,
     /// The level-0 texture (shared between scenes and threads).
     pub texture: Arc<texunit::Texture>,
-    /// Wrap mode, in u and in v.
+    /// Wrap mode, in u and in v, as the texture unit of this build has it: the
+    /// texture unit's mode for [`SamplerSettings::wrap_s`] (repeat by default; a mode this
+    /// texture unit lacks falls back to repeat, and `sampler` keeps the one asked for).
     pub wrap: texunit::Wrap,
+    /// Everything the scene says about sampling this texture (`None` = not set).
+    pub sampler: SamplerSettings,
+    /// How the texture's bytes are decoded.
+    pub color_space: ColorSpace,
+    /// The exact signal behind `texture`, for procedural textures.
+    pub procedural: Option<Procedural>,
+    /// The file the texture came from, for image textures.
+    pub source: Option<PathBuf>,
+}
+
+impl Material {
+    /// A linear (UNORM) texture with default sampler settings (repeat).
+    #[must_use]
+    pub fn new(name: impl Into<String>, texture: Arc<texunit::Texture>) -> Self {
+        Self {
+            name: name.into(),
+            texture,
+            wrap: texunit::Wrap::Repeat,
+            sampler: SamplerSettings::default(),
+            color_space: ColorSpace::Linear,
+            procedural: None,
+            source: None,
+        }
+    }
+
+    /// Sets the sampler settings and derives [`Material::wrap`] from them.
+    #[must_use]
+    pub fn with_sampler(mut self, sampler: SamplerSettings) -> Self {
+        self.wrap = sampler
+            .wrap_s()
+            .to_texunit()
+            .unwrap_or(texunit::Wrap::Repeat);
+        self.sampler = sampler;
+        self
+    }
 }
 
 impl fmt::Debug for Material {
@@ -128,6 +189,13 @@ impl fmt::Debug for Material {
                 &format_args!("{}x{} RGBA8", self.texture.width(), self.texture.height()),
             )
             .field("wrap", &self.wrap)
+            .field("sampler", &self.sampler)
+            .field("color_space", &self.color_space)
+            .field(
+                "procedural",
+                &self.procedural.as_ref().map(Procedural::kind),
+            )
+            .field("source", &self.source)
             .finish()
     }
 }
@@ -246,6 +314,8 @@ pub struct Scene {
     pub meshes: Vec<Mesh>,
     /// The materials, indexed by [`Mesh::material`].
     pub materials: Vec<Material>,
+    /// Render settings the scene asks for (`None` fields: not set).
+    pub render: SceneRender,
 }
 
 impl Scene {
