@@ -10,6 +10,9 @@
 
 pub mod bench;
 pub mod compare;
+pub mod exit;
+pub mod info;
 pub mod output;
 pub mod render;
 pub mod report;
+pub mod scene_load;

@@ -4,16 +4,21 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::parser::ValueSource;
+use clap::{ArgMatches, Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
 use rasterizer::CullMode;
+use scenes::SizeOverride;
 use texrast::bench::bench_one;
-use texrast::output::{write_atomic, write_png};
+use texrast::exit::RenderFailure;
+use texrast::output::{check_destination, write_atomic, write_png};
 use texrast::render::{render_scene, FilterChoice, RenderOptions};
 use texrast::report::Stats;
+use texrast::scene_load::{cull_mode, filter_choice, load_scene, scene_filter, unapplied_settings};
 
 /// texrast: render textured meshes on the CPU through an emulated GPU texture unit.
 ///
 /// Without a subcommand, `texrast` renders (same options as `texrast render`).
+/// Exit codes: 0 success, 1 failure while rendering, 2 bad input or usage.
 #[derive(Parser, Debug)]
 #[command(version, args_conflicts_with_subcommands = true)]
 struct Cli {
@@ -29,6 +34,8 @@ enum Command {
     Render(RenderArgs),
     /// List the built-in scenes.
     Scenes,
+    /// Describe a scene: triangles, textures, sizes, mip levels, needed features.
+    Info(InfoArgs),
     /// Time renders of built-in scenes (median of repeated frames).
     Bench(BenchArgs),
     /// Compare two PNGs of the same size pixel by pixel.
@@ -54,23 +61,39 @@ enum Cull {
 }
 
 #[derive(Args, Debug)]
+struct InfoArgs {
+    /// Built-in scene name, a TOML scene file (.toml) or an OBJ mesh (.obj).
+    scene: String,
+    /// Image width in pixels [default: the scene file's render.width, else 1920].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    width: Option<u32>,
+    /// Image height in pixels [default: the scene file's render.height, else 1080].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    height: Option<u32>,
+    /// Print the report as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args, Debug)]
 struct RenderArgs {
-    /// Built-in scene name (`texrast scenes` lists them) or a path to an .obj mesh.
+    /// Built-in scene name (`texrast scenes` lists them), a TOML scene file (.toml) or
+    /// an OBJ mesh (.obj).
     #[arg(long, default_value = "plane")]
     scene: String,
-    /// Image width in pixels.
+    /// Image width in pixels (given: wins over a scene file's render.width).
     #[arg(long, default_value_t = 1920, value_parser = clap::value_parser!(u32).range(1..=16384))]
     width: u32,
-    /// Image height in pixels.
+    /// Image height in pixels (given: wins over a scene file's render.height).
     #[arg(long, default_value_t = 1080, value_parser = clap::value_parser!(u32).range(1..=16384))]
     height: u32,
-    /// Texture filter.
+    /// Texture filter (given: wins over the scene's filter).
     #[arg(long, value_enum, default_value_t = FilterChoice::Bilinear)]
     filter: FilterChoice,
     /// Render threads (default: all cores).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     threads: Option<u32>,
-    /// Face culling.
+    /// Face culling (given: wins over the scene's render.cull).
     #[arg(long, value_enum, default_value_t = Cull::Back)]
     cull: Cull,
     /// Output PNG.
@@ -79,6 +102,13 @@ struct RenderArgs {
     /// Also write the frame's statistics as JSON (turns the texture counters on).
     #[arg(long)]
     stats: Option<PathBuf>,
+    /// Print nothing on success (no summary line, no warnings).
+    #[arg(long)]
+    quiet: bool,
+    /// Print the frame's statistics as JSON on stdout instead of the summary line
+    /// (turns the texture counters on).
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Args, Debug)]
@@ -125,45 +155,65 @@ fn pool(threads: Option<u32>) -> Result<rayon::ThreadPool> {
         .context("cannot start the render threads")
 }
 
-fn load_scene(name: &str, width: u32, height: u32) -> Result<scenes::Scene> {
-    if std::path::Path::new(name)
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("obj"))
-    {
-        Ok(scenes::obj_scene(
-            std::path::Path::new(name),
-            width,
-            height,
-        )?)
-    } else {
-        Ok(scenes::builtin(name, width, height)?)
+fn render(a: &RenderArgs, m: &ArgMatches) -> Result<()> {
+    // Only flags the user typed override the scene file.
+    let given = |id: &str| m.value_source(id) == Some(ValueSource::CommandLine);
+    check_destination(&a.out)?;
+    if let Some(path) = &a.stats {
+        check_destination(path)?;
     }
-}
-
-fn render(a: &RenderArgs) -> Result<()> {
-    let scene = load_scene(&a.scene, a.width, a.height)?;
+    let size = SizeOverride {
+        width: given("width").then_some(a.width),
+        height: given("height").then_some(a.height),
+    };
+    let scene = load_scene(&a.scene, size)?;
     let pool = pool(a.threads)?;
-    let cull = match a.cull {
+    let flag_cull = match a.cull {
         Cull::Back => CullMode::Back,
         Cull::Front => CullMode::Front,
         Cull::None => CullMode::None,
     };
+    let cull = match scene.render.cull {
+        Some(c) if !given("cull") => cull_mode(c),
+        _ => flag_cull,
+    };
+    let filter = match scene_filter(&scene).and_then(filter_choice) {
+        Some(f) if !given("filter") => f,
+        _ => a.filter,
+    };
+    if !a.quiet {
+        for w in unapplied_settings(&scene, given("filter")) {
+            eprintln!("texrast: warning: {w}");
+        }
+    }
     let opts = RenderOptions {
-        filter: a.filter,
-        counters: a.stats.is_some(),
+        filter,
+        counters: a.stats.is_some() || a.json,
         cull,
     };
-    let r = pool.install(|| render_scene(&scene, &opts))?;
+    let r = pool
+        .install(|| render_scene(&scene, &opts))
+        .map_err(|e| RenderFailure(e.into()))?;
     write_png(
         &a.out,
         r.image.width(),
         r.image.height(),
         &r.image.as_bytes(),
     )?;
-    let stats = Stats::new(&scene.name, a.filter.name(), pool.current_num_threads(), &r);
+    let stats = Stats::new(&scene.name, filter.name(), pool.current_num_threads(), &r);
     if let Some(path) = &a.stats {
         let json = serde_json::to_vec_pretty(&stats).context("cannot encode the stats")?;
         write_atomic(path, &json)?;
+    }
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&stats).context("cannot encode the stats")?
+        );
+        return Ok(());
+    }
+    if a.quiet {
+        return Ok(());
     }
     println!(
         "texrast: {} {}x{} {} on {} threads: {:.2} ms, {} pixels covered, {} quads -> {}",
@@ -186,7 +236,11 @@ fn bench(a: &BenchArgs) -> Result<()> {
     println!("| scene | filter | threads | median ms | min-max ms | frames | covered |");
     println!("|---|---|---|---|---|---|---|");
     for name in &a.scenes {
-        let scene = load_scene(name, a.width, a.height)?;
+        let size = SizeOverride {
+            width: Some(a.width),
+            height: Some(a.height),
+        };
+        let scene = load_scene(name, size)?;
         for &filter in &a.filters {
             let row = pool.install(|| {
                 bench_one(
@@ -254,25 +308,48 @@ fn compare(a: &std::path::Path, b: &std::path::Path, list: usize) -> Result<()> 
     Ok(())
 }
 
+fn info(a: &InfoArgs) -> Result<()> {
+    let size = SizeOverride {
+        width: a.width,
+        height: a.height,
+    };
+    let scene = load_scene(&a.scene, size)?;
+    let info = texrast::info::scene_info(&scene);
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&info).context("cannot encode the report")?
+        );
+    } else {
+        print!("{}", texrast::info::to_text(&info));
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let matches = match Cli::command().try_get_matches() {
+        Ok(m) => m,
+        Err(e) => return texrast::exit::clap_exit(&e),
+    };
+    let cli = match Cli::from_arg_matches(&matches) {
+        Ok(c) => c,
+        Err(e) => return texrast::exit::clap_exit(&e),
+    };
     let result = match &cli.command {
-        None => render(&cli.render),
-        Some(Command::Render(a)) => render(a),
+        None => render(&cli.render, &matches),
+        Some(Command::Render(a)) => render(a, matches.subcommand().map_or(&matches, |(_, m)| m)),
         Some(Command::Scenes) => {
             for (name, what) in scenes::builtin_names() {
                 println!("{name:10} {what}");
             }
             Ok(())
         }
+        Some(Command::Info(a)) => info(a),
         Some(Command::Bench(a)) => bench(a),
         Some(Command::Compare { a, b, list }) => compare(a, b, *list),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("texrast: error: {e:#}");
-            ExitCode::from(2)
-        }
+        Err(e) => texrast::exit::report(&e),
     }
 }

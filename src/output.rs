@@ -15,6 +15,14 @@ pub enum OutputError {
         /// Cause.
         source: std::io::Error,
     },
+    /// The destination's folder does not exist (or is not a folder).
+    #[error("cannot write {path}: folder {folder} does not exist")]
+    MissingFolder {
+        /// Destination.
+        path: PathBuf,
+        /// Its folder.
+        folder: PathBuf,
+    },
     /// PNG encoding failed.
     #[error("cannot encode {path}")]
     Encode {
@@ -31,6 +39,25 @@ fn temp_path(path: &Path) -> PathBuf {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
+
+/// Checks, before any work is done, that `path` can be created: its folder exists.
+///
+/// # Errors
+/// [`OutputError::MissingFolder`].
+pub fn check_destination(path: &Path) -> Result<(), OutputError> {
+    let folder = match path.parent() {
+        Some(f) if !f.as_os_str().is_empty() => f,
+        _ => return Ok(()), // the current folder
+    };
+    if folder.is_dir() {
+        Ok(())
+    } else {
+        Err(OutputError::MissingFolder {
+            path: path.to_owned(),
+            folder: folder.to_owned(),
+        })
+    }
 }
 
 /// Writes `bytes` to `path` atomically.
@@ -81,6 +108,20 @@ mod tests {
             Err(OutputError::Io { .. })
         ));
         assert!(!path.exists());
+    }
+
+    #[test]
+    fn destination_check_names_the_missing_folder() {
+        let path = std::env::temp_dir()
+            .join("texrast-no-such-dir")
+            .join("x.png");
+        let e = check_destination(&path).unwrap_err().to_string();
+        assert!(
+            e.contains("texrast-no-such-dir") && e.contains("does not exist"),
+            "{e}"
+        );
+        assert!(check_destination(Path::new("x.png")).is_ok());
+        assert!(check_destination(&std::env::temp_dir().join("x.png")).is_ok());
     }
 
     #[test]
