@@ -308,12 +308,35 @@ mod tests {
 
     #[test]
     fn a_close_up_is_not_minified() {
-        // The peer sphere with a 4x4 texture: 16 texels around the whole sphere.
-        let mut s = scenes::builtin("sphere", 640, 360).unwrap();
-        s.materials[0].texture = std::sync::Arc::new(
-            texunit::Texture::from_fn(4, 4, |x, y| [x as u8, y as u8, 0, 255]).unwrap(),
-        );
-        let i = scene_info(&s);
+        // A 2x2 quad facing the camera with a 4x4 texture: about 60 pixels per texel.
+        let mesh = scenes::primitive::Primitive::Quad(scenes::primitive::QuadSpec {
+            size: [2.0, 2.0],
+            uv_scale: [1.0, 1.0],
+        })
+        .mesh("q");
+        let texture = texunit::Texture::from_fn(4, 4, |x, y| [x as u8, y as u8, 0, 255]).unwrap();
+        let scene = Scene {
+            name: "close".into(),
+            width: 640,
+            height: 360,
+            clear_rgba8: [0; 4],
+            camera: scenes::Camera::look_at_perspective(
+                DVec3::new(0.0, 0.0, 3.0),
+                DVec3::ZERO,
+                DVec3::Y,
+                60.0,
+                640.0 / 360.0,
+                0.1,
+                10.0,
+            ),
+            meshes: vec![mesh],
+            materials: vec![Material::new("m", std::sync::Arc::new(texture))],
+            render: scenes::SceneRender::default(),
+        };
+        let i = scene_info(&scene);
         assert_eq!(i.needs.minification, Some(false), "{:?}", i.needs);
+        let t = i.needs.max_texels_per_pixel.unwrap();
+        assert!(t > 0.01 && t < 0.05, "{t}");
+        assert!(!i.needs.procedural);
     }
 }
