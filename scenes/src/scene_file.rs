@@ -618,13 +618,11 @@ mod tests {
 
     #[test]
     fn size_override_and_settings_are_carried() {
-        let text = format!(
-            "[render]\nwidth = 640\nheight = 480\nfilter = \"trilinear\"\nssaa = 2\n\
-             [materials.z]\nprocedural = {{ kind = \"zone-plate\" }}\nresolution = [64, 32]\n\
-             sampler = {{ wrap = \"clamp-to-edge\", filter = \"nearest\" }}\n\
-             [[meshes]]\nplane = {{}}\nmaterial = \"z\"\n"
-        );
-        let s = parse(&text).unwrap();
+        let text = "[render]\nwidth = 640\nheight = 480\nfilter = \"trilinear\"\nssaa = 2\n\
+             [materials.z]\nprocedural = { kind = \"zone-plate\" }\nresolution = [64, 32]\n\
+             sampler = { wrap = \"clamp-to-edge\", filter = \"nearest\" }\n\
+             [[meshes]]\nplane = {}\nmaterial = \"z\"\n";
+        let s = parse(text).unwrap();
         assert_eq!((s.width, s.height), (640, 480));
         assert_eq!(s.render.ssaa, Some(2));
         assert_eq!(s.render.filter, Some(crate::FilterMode::Trilinear));
@@ -634,7 +632,7 @@ mod tests {
         assert_eq!(m.color_space, ColorSpace::Linear);
         assert!(matches!(m.procedural, Some(Procedural::ZonePlate(_))));
         let s = parse_scene(
-            &text,
+            text,
             Path::new("t.toml"),
             "t",
             Files::Embedded(&[]),
