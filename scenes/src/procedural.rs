@@ -272,14 +272,17 @@ impl Procedural {
         match self {
             Self::Checker(c) => {
                 let (s, t) = rotate(s, t, c.angle);
+                // Saturating casts (NaN -> 0); every step below stays in range even for
+                // i, j near i64::MIN or i64::MAX.
                 let i = (s * c.squares).floor() as i64;
                 let j = (t * c.squares).floor() as i64;
-                if (i + j).rem_euclid(2) == 0 {
+                if (i.rem_euclid(2) + j.rem_euclid(2)) % 2 == 0 {
                     c.even.0
                 } else {
                     let n = c.palette.len() as i64;
-                    let k = (i.div_euclid(2) + 3 * j.div_euclid(2)).rem_euclid(n);
-                    c.palette[k as usize].0
+                    let a = i.div_euclid(2).rem_euclid(n);
+                    let b = j.div_euclid(2).rem_euclid(n);
+                    c.palette[((a + 3 * b) % n) as usize].0
                 }
             }
             Self::ZonePlate(z) => {
@@ -455,6 +458,17 @@ mod tests {
             .message()
             .to_string();
         assert!(e.contains("plasma") && e.contains("zone-plate"), "{e}");
+        // Extreme but valid parameters never panic.
+        let huge = Procedural::Checker(Checker {
+            squares: 1e300,
+            angle: 0.0,
+            even: white(),
+            palette: vec![black(), white(), black()],
+        });
+        assert!(huge.validate().is_ok());
+        for (s, t) in [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (f64::NAN, 0.5)] {
+            let _ = huge.eval(s, t);
+        }
         let p: Procedural = toml::from_str("kind = \"solid\"\ncolor = [0, 1, 0]").unwrap();
         assert_eq!(p.eval(-3.0, 7.0), [0.0, 1.0, 0.0, 1.0]);
     }

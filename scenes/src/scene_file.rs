@@ -98,7 +98,11 @@ pub fn load_scene_file(path: &Path, size: SizeOverride) -> Result<Scene, SceneEr
 
 /// 1-based line and column of byte `offset` in `text`.
 fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
+    let mut end = offset.min(text.len());
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    let before = &text[..end];
     let line = before.matches('\n').count() + 1;
     let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, column)
@@ -159,6 +163,10 @@ pub(crate) fn parse_scene(
             Built::Value(m) => value(format!("meshes[{k}]: {m}")),
             Built::Scene(e) => e,
         })?;
+    }
+    // Before framing them, and so that an error names the scene file.
+    for m in &builder.meshes {
+        m.validate(path)?;
     }
     let aspect = f64::from(width) / f64::from(height);
     let camera = match &file.camera {
@@ -578,6 +586,10 @@ mod tests {
                 "[[meshes]]\ncube = {}\ntransform = { scale = 0 }\n".to_string(),
                 &["meshes[0]", "scale"],
             ),
+            (
+                "[[meshes]]\ncube = {}\ntransform = { scale = 1e300 }\n".to_string(),
+                &["test.toml", "non-finite"],
+            ),
         ] {
             let e = err(&text);
             for w in words {
@@ -660,5 +672,7 @@ mod tests {
         assert_eq!(line_column("ab\ncd", 0), (1, 1));
         assert_eq!(line_column("ab\ncd", 4), (2, 2));
         assert_eq!(line_column("ab\n", 3), (2, 1));
+        assert_eq!(line_column("é\nx", 1), (1, 1));
+        assert_eq!(line_column("x", 99), (1, 2));
     }
 }
