@@ -13,6 +13,7 @@ pub mod compare;
 pub mod exit;
 pub mod info;
 pub mod output;
+pub mod progress;
 pub mod render;
 pub mod report;
 pub mod scene_load;

@@ -166,6 +166,8 @@ fn render(a: &RenderArgs, m: &ArgMatches) -> Result<()> {
         width: given("width").then_some(a.width),
         height: given("height").then_some(a.height),
     };
+    let progress = texrast::progress::Progress::start(!a.quiet && !a.json);
+    progress.stage("loading the scene");
     let scene = load_scene(&a.scene, size)?;
     let pool = pool(a.threads)?;
     let flag_cull = match a.cull {
@@ -183,7 +185,7 @@ fn render(a: &RenderArgs, m: &ArgMatches) -> Result<()> {
     };
     if !a.quiet {
         for w in unapplied_settings(&scene, given("filter")) {
-            eprintln!("texrast: warning: {w}");
+            progress.warn(&format!("texrast: warning: {w}"));
         }
     }
     let opts = RenderOptions {
@@ -191,9 +193,11 @@ fn render(a: &RenderArgs, m: &ArgMatches) -> Result<()> {
         counters: a.stats.is_some() || a.json,
         cull,
     };
+    progress.stage("rendering");
     let r = pool
         .install(|| render_scene(&scene, &opts))
         .map_err(|e| RenderFailure(e.into()))?;
+    progress.stage("writing the PNG");
     write_png(
         &a.out,
         r.image.width(),
@@ -205,6 +209,7 @@ fn render(a: &RenderArgs, m: &ArgMatches) -> Result<()> {
         let json = serde_json::to_vec_pretty(&stats).context("cannot encode the stats")?;
         write_atomic(path, &json)?;
     }
+    drop(progress);
     if a.json {
         println!(
             "{}",
