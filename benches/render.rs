@@ -16,7 +16,13 @@ fn frames(c: &mut Criterion) {
     group.sample_size(20);
     for name in ["plane", "sphere"] {
         let scene = scenes::builtin(name, 1920, 1080).expect("built-in scene");
-        for filter in [FilterChoice::Nearest, FilterChoice::Bilinear] {
+        for filter in [
+            FilterChoice::Nearest,
+            FilterChoice::Bilinear,
+            FilterChoice::Trilinear,
+            FilterChoice::Aniso,
+            FilterChoice::Feline,
+        ] {
             let opts = RenderOptions {
                 filter,
                 ..RenderOptions::default()

@@ -43,29 +43,26 @@ pub fn median_ms(times: &mut [Duration]) -> f64 {
     mid.as_secs_f64() * 1e3
 }
 
-/// Renders `scene` `warmup + frames` times with `filter` on the current rayon pool
+/// Renders `scene` `warmup + frames` times with `opts` on the current rayon pool
 /// and reports the median of the timed frames.
 ///
 /// # Errors
 /// When the scene cannot be rendered.
 pub fn bench_one(
     scene: &scenes::Scene,
-    filter: FilterChoice,
+    opts: &RenderOptions,
     threads: usize,
     warmup: usize,
     frames: usize,
 ) -> Result<BenchRow, crate::render::RenderError> {
-    let opts = RenderOptions {
-        filter,
-        ..RenderOptions::default()
-    };
+    let filter = opts.filter;
     let mut covered = 0;
     for _ in 0..warmup {
-        covered = render_scene(scene, &opts)?.frame.pixels_covered;
+        covered = render_scene(scene, opts)?.frame.pixels_covered;
     }
     let mut times = Vec::with_capacity(frames.max(1));
     for _ in 0..frames.max(1) {
-        let r = render_scene(scene, &opts)?;
+        let r = render_scene(scene, opts)?;
         covered = r.frame.pixels_covered;
         times.push(r.time);
     }

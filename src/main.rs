@@ -10,6 +10,7 @@ use texrast::bench::bench_one;
 use texrast::output::{write_atomic, write_png};
 use texrast::render::{render_scene, FilterChoice, RenderOptions};
 use texrast::report::Stats;
+use texunit::{LodFormula, MipFilter, Wrap};
 
 /// texrast: render textured meshes on the CPU through an emulated GPU texture unit.
 ///
@@ -67,6 +68,8 @@ struct RenderArgs {
     /// Texture filter.
     #[arg(long, value_enum, default_value_t = FilterChoice::Bilinear)]
     filter: FilterChoice,
+    #[command(flatten)]
+    tex: TexArgs,
     /// Render threads (default: all cores).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     threads: Option<u32>,
@@ -79,6 +82,93 @@ struct RenderArgs {
     /// Also write the frame's statistics as JSON (turns the texture counters on).
     #[arg(long)]
     stats: Option<PathBuf>,
+}
+
+/// Texture-unit options shared by `render` and `bench`.
+#[derive(Args, Debug, Clone)]
+struct TexArgs {
+    /// Anisotropy limit of the aniso, feline and ewa filters (1 = isotropic).
+    #[arg(long, default_value_t = 16.0, value_parser = parse_aniso)]
+    max_aniso: f32,
+    /// LOD formula: exact (footprint ellipse axes), length (|(du, dv)| per screen axis) or
+    /// max-abs (largest |derivative| per screen axis, like llvmpipe).
+    #[arg(long, value_enum, default_value_t = LodArg::Length)]
+    lod: LodArg,
+    /// LOD bias (added to lambda; clamped to ±16).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_finite)]
+    lod_bias: f32,
+    /// Wrap mode for every material (default: each material's own, repeat for the built-ins).
+    #[arg(long, value_enum)]
+    wrap: Option<WrapArg>,
+    /// Mip downsampling filter (box = Mesa's glGenerateMipmap for 8-bit data).
+    #[arg(long, value_enum, default_value_t = MipArg::Box)]
+    mip_filter: MipArg,
+}
+
+impl TexArgs {
+    fn apply(&self, opts: &mut RenderOptions) {
+        opts.max_aniso = self.max_aniso;
+        opts.lod = match self.lod {
+            LodArg::Exact => LodFormula::Exact,
+            LodArg::Length => LodFormula::Length,
+            LodArg::MaxAbs => LodFormula::MaxAbs,
+        };
+        opts.lod_bias = self.lod_bias;
+        opts.wrap = self.wrap.map(|w| match w {
+            WrapArg::Repeat => Wrap::Repeat,
+            WrapArg::MirroredRepeat => Wrap::MirroredRepeat,
+            WrapArg::ClampToEdge => Wrap::ClampToEdge,
+            WrapArg::ClampToBorder => Wrap::ClampToBorder,
+            WrapArg::MirrorClampToEdge => Wrap::MirrorClampToEdge,
+        });
+        opts.mip_filter = match self.mip_filter {
+            MipArg::Box => None,
+            MipArg::Mitchell => Some(MipFilter::mitchell()),
+            MipArg::Lanczos => Some(MipFilter::lanczos()),
+        };
+    }
+}
+
+fn parse_aniso(s: &str) -> Result<f32, String> {
+    let v: f32 = s.parse().map_err(|e| format!("{e}"))?;
+    if !(1.0..=texunit::sampler::MAX_ANISOTROPY).contains(&v) {
+        return Err(format!(
+            "must be between 1 and {}",
+            texunit::sampler::MAX_ANISOTROPY
+        ));
+    }
+    Ok(v)
+}
+
+fn parse_finite(s: &str) -> Result<f32, String> {
+    let v: f32 = s.parse().map_err(|e| format!("{e}"))?;
+    if !v.is_finite() {
+        return Err("must be a finite number".into());
+    }
+    Ok(v)
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum LodArg {
+    Exact,
+    Length,
+    MaxAbs,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum WrapArg {
+    Repeat,
+    MirroredRepeat,
+    ClampToEdge,
+    ClampToBorder,
+    MirrorClampToEdge,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum MipArg {
+    Box,
+    Mitchell,
+    Lanczos,
 }
 
 #[derive(Args, Debug)]
@@ -112,6 +202,8 @@ struct BenchArgs {
     /// Write the rows as JSON here.
     #[arg(long)]
     json: Option<PathBuf>,
+    #[command(flatten)]
+    tex: TexArgs,
 }
 
 fn pool(threads: Option<u32>) -> Result<rayon::ThreadPool> {
@@ -148,11 +240,13 @@ fn render(a: &RenderArgs) -> Result<()> {
         Cull::Front => CullMode::Front,
         Cull::None => CullMode::None,
     };
-    let opts = RenderOptions {
+    let mut opts = RenderOptions {
         filter: a.filter,
         counters: a.stats.is_some(),
         cull,
+        ..RenderOptions::default()
     };
+    a.tex.apply(&mut opts);
     let r = pool.install(|| render_scene(&scene, &opts))?;
     write_png(
         &a.out,
@@ -189,9 +283,14 @@ fn bench(a: &BenchArgs) -> Result<()> {
         let scene = load_scene(name, a.width, a.height)?;
         for &filter in &a.filters {
             let row = pool.install(|| {
+                let mut opts = RenderOptions {
+                    filter,
+                    ..RenderOptions::default()
+                };
+                a.tex.apply(&mut opts);
                 bench_one(
                     &scene,
-                    filter,
+                    &opts,
                     a.threads as usize,
                     a.warmup as usize,
                     a.frames as usize,

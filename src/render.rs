@@ -1,6 +1,7 @@
 //! The join between the rasterizer and the texture unit: one frame of a scene.
 
 use std::marker::PhantomData;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use glam::Vec4;
@@ -9,18 +10,29 @@ use rasterizer::{
 };
 use scenes::Scene;
 use texunit::{
-    BilinearKernel, Counters, FetchCounters, Kernel, NearestKernel, NoCounters, QuadCoords,
-    Sampler, Texture,
+    AnisoKernel, AnisoMethod, BilinearKernel, Counters, EwaKernel, FelineKernel, FetchCounters,
+    LodFormula, MipFilter, MipmapKernel, NearestKernel, NoCounters, Pipeline, QuadCoords,
+    QuadKernel, Sampler, Texture, Wrap,
 };
 
-/// Texture filters the renderer offers (level 0 only at this stage).
+/// Texture filters the renderer offers (each a sampler preset; the other sampler
+/// options refine it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum FilterChoice {
-    /// Nearest texel (1 fetch per lookup).
+    /// Nearest texel of level 0 (1 fetch per lookup).
     Nearest,
-    /// Bilinear blend of 4 texels.
+    /// Bilinear blend of 4 level-0 texels.
     Bilinear,
+    /// Bilinear on the two nearest mip levels, blended (8 fetches).
+    Trilinear,
+    /// Spec-style anisotropic: up to `--max-aniso` trilinear probes, box weights.
+    Aniso,
+    /// Feline: up to `--max-aniso` trilinear probes on the ellipse's major axis,
+    /// Gaussian weights.
+    Feline,
+    /// Elliptical weighted average over every texel in the footprint (the reference).
+    Ewa,
 }
 
 impl FilterChoice {
@@ -30,15 +42,47 @@ impl FilterChoice {
         match self {
             Self::Nearest => "nearest",
             Self::Bilinear => "bilinear",
+            Self::Trilinear => "trilinear",
+            Self::Aniso => "aniso",
+            Self::Feline => "feline",
+            Self::Ewa => "ewa",
+        }
+    }
+
+    /// The sampler of this preset with `wrap` on both axes and `opts`' refinements.
+    #[must_use]
+    pub fn sampler(self, wrap: Wrap, opts: &RenderOptions) -> Sampler {
+        let s = match self {
+            Self::Nearest => Sampler::nearest(wrap),
+            Self::Bilinear => Sampler::bilinear(wrap),
+            Self::Trilinear => Sampler::trilinear(wrap),
+            Self::Aniso => Sampler::anisotropic(wrap, AnisoMethod::Spec, opts.max_aniso),
+            Self::Feline => Sampler::anisotropic(wrap, AnisoMethod::Feline, opts.max_aniso),
+            Self::Ewa => Sampler::anisotropic(wrap, AnisoMethod::Ewa, opts.max_aniso),
+        };
+        Sampler {
+            lod_formula: opts.lod,
+            lod_bias: opts.lod_bias,
+            ..s
         }
     }
 }
 
 /// How to render a frame.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderOptions {
-    /// Texture filter for every material (used for magnification and minification).
+    /// Texture filter for every material.
     pub filter: FilterChoice,
+    /// Anisotropy limit of `aniso`, `feline` and `ewa`.
+    pub max_aniso: f32,
+    /// LOD formula.
+    pub lod: LodFormula,
+    /// LOD bias.
+    pub lod_bias: f32,
+    /// Wrap mode for every material (`None`: each material's own).
+    pub wrap: Option<Wrap>,
+    /// Mip downsampling filter (`None`: each texture's own, box by default).
+    pub mip_filter: Option<MipFilter>,
     /// Count texture lookups and texel fetches (off: the counters are compiled out).
     pub counters: bool,
     /// Face culling.
@@ -49,6 +93,11 @@ impl Default for RenderOptions {
     fn default() -> Self {
         Self {
             filter: FilterChoice::Bilinear,
+            max_aniso: 16.0,
+            lod: LodFormula::Length,
+            lod_bias: 0.0,
+            wrap: None,
+            mip_filter: None,
             counters: false,
             cull: CullMode::Back,
         }
@@ -64,6 +113,8 @@ pub struct Rendered {
     pub frame: FrameStats,
     /// Texture-unit counters (zero when counting was off).
     pub texture: FetchCounters,
+    /// Mip levels built so far over the scene's textures (level 0 included).
+    pub levels_built: u32,
     /// Wall time of the frame: transform, clip, setup, binning, rasterization and
     /// shading. Excludes scene loading and image encoding.
     pub time: Duration,
@@ -95,7 +146,7 @@ struct TexShader<'a, K, C> {
     kernel: PhantomData<fn() -> (K, C)>,
 }
 
-impl<K: Kernel, C: Counters> QuadShader<2> for TexShader<'_, K, C> {
+impl<K: QuadKernel, C: Counters + Local> QuadShader<2> for TexShader<'_, K, C> {
     type Local = C;
 
     #[inline]
@@ -108,7 +159,31 @@ impl<K: Kernel, C: Counters> QuadShader<2> for TexShader<'_, K, C> {
     }
 
     fn merge(total: &mut C, part: C) {
-        total.merge(&part);
+        total.merge_from(&part);
+    }
+}
+
+/// Per-tile counter state: default-constructible and mergeable.
+pub trait Local: Default + Send {
+    /// Adds `other` into `self`.
+    fn merge_from(&mut self, other: &Self);
+    /// The counts as [`FetchCounters`] (zero when nothing was counted).
+    fn fetch_counters(&self) -> FetchCounters;
+}
+
+impl Local for NoCounters {
+    fn merge_from(&mut self, _other: &Self) {}
+    fn fetch_counters(&self) -> FetchCounters {
+        FetchCounters::default()
+    }
+}
+
+impl Local for FetchCounters {
+    fn merge_from(&mut self, other: &Self) {
+        self.merge(other);
+    }
+    fn fetch_counters(&self) -> FetchCounters {
+        *self
     }
 }
 
@@ -126,33 +201,70 @@ pub fn render_scene(scene: &Scene, opts: &RenderOptions) -> Result<Rendered, Ren
             });
         }
     }
-    // The filter and the counters are chosen once per frame; each combination is its
-    // own monomorphised pipeline.
-    match (opts.filter, opts.counters) {
-        (FilterChoice::Nearest, false) => {
-            run::<NearestKernel, NoCounters>(scene, opts).map(|(r, _)| r)
-        }
-        (FilterChoice::Bilinear, false) => {
-            run::<BilinearKernel, NoCounters>(scene, opts).map(|(r, _)| r)
-        }
-        (FilterChoice::Nearest, true) => {
-            run::<NearestKernel, FetchCounters>(scene, opts).map(with_counts)
-        }
-        (FilterChoice::Bilinear, true) => {
-            run::<BilinearKernel, FetchCounters>(scene, opts).map(with_counts)
-        }
+    // Materials with the frame's filter, wrap and mip filter applied.
+    let textures: Vec<Arc<Texture>> = scene
+        .materials
+        .iter()
+        .map(|m| match opts.mip_filter {
+            Some(f) if f != m.texture.mip_filter() => {
+                Arc::new(Texture::clone(&m.texture).with_mip_filter(f))
+            }
+            _ => Arc::clone(&m.texture),
+        })
+        .collect();
+    let samplers: Vec<Sampler> = scene
+        .materials
+        .iter()
+        .map(|m| opts.filter.sampler(opts.wrap.unwrap_or(m.wrap), opts))
+        .collect();
+    // The pipeline and the counters are chosen once per frame; each combination is its
+    // own monomorphised pipeline. All materials share the filter preset, so they share
+    // the pipeline unless their wraps differ between fast and general paths: then the
+    // general one (which handles every sampler) runs for all.
+    let pipeline = samplers
+        .iter()
+        .map(Sampler::pipeline)
+        .reduce(|a, b| if a == b { a } else { Pipeline::Mipmapped })
+        .unwrap_or(Pipeline::Bilinear);
+    let job = Job {
+        scene,
+        opts,
+        textures: &textures,
+        samplers: &samplers,
+    };
+    let mut r = if opts.counters {
+        dispatch::<FetchCounters>(pipeline, &job)?
+    } else {
+        dispatch::<NoCounters>(pipeline, &job)?
+    };
+    r.levels_built = textures.iter().map(|t| t.levels_built()).sum();
+    Ok(r)
+}
+
+/// What one frame renders.
+struct Job<'a> {
+    scene: &'a Scene,
+    opts: &'a RenderOptions,
+    textures: &'a [Arc<Texture>],
+    samplers: &'a [Sampler],
+}
+
+fn dispatch<C: Counters + Local>(
+    pipeline: Pipeline,
+    job: &Job<'_>,
+) -> Result<Rendered, RenderError> {
+    match pipeline {
+        Pipeline::Nearest => run::<NearestKernel, C>(job),
+        Pipeline::Bilinear => run::<BilinearKernel, C>(job),
+        Pipeline::Mipmapped => run::<MipmapKernel, C>(job),
+        Pipeline::Aniso => run::<AnisoKernel, C>(job),
+        Pipeline::Feline => run::<FelineKernel, C>(job),
+        Pipeline::Ewa => run::<EwaKernel, C>(job),
     }
 }
 
-fn with_counts((mut r, c): (Rendered, FetchCounters)) -> Rendered {
-    r.texture = c;
-    r
-}
-
-fn run<K: Kernel, C: Counters>(
-    scene: &Scene,
-    opts: &RenderOptions,
-) -> Result<(Rendered, C), RenderError> {
+fn run<K: QuadKernel, C: Counters + Local>(job: &Job<'_>) -> Result<Rendered, RenderError> {
+    let (scene, opts) = (job.scene, job.opts);
     let start = Instant::now();
     let mvp = scene.camera.view_proj_f32();
     let clip: Vec<Vec<ClipVertex<2>>> = scene
@@ -169,17 +281,10 @@ fn run<K: Kernel, C: Counters>(
     let shaders: Vec<TexShader<'_, K, C>> = scene
         .meshes
         .iter()
-        .map(|m| {
-            let mat = &scene.materials[m.material];
-            let filter = match opts.filter {
-                FilterChoice::Nearest => Sampler::nearest(mat.wrap),
-                FilterChoice::Bilinear => Sampler::bilinear(mat.wrap),
-            };
-            TexShader {
-                texture: &mat.texture,
-                sampler: filter,
-                kernel: PhantomData,
-            }
+        .map(|m| TexShader {
+            texture: &job.textures[m.material],
+            sampler: job.samplers[m.material],
+            kernel: PhantomData,
         })
         .collect();
     let draws: Vec<Draw<'_, TexShader<'_, K, C>, 2>> = scene
@@ -202,13 +307,11 @@ fn run<K: Kernel, C: Counters>(
     };
     let frame = rasterizer::render(&settings, &draws)?;
     let time = start.elapsed();
-    Ok((
-        Rendered {
-            image: frame.image,
-            frame: frame.stats,
-            texture: FetchCounters::default(),
-            time,
-        },
-        frame.shader,
-    ))
+    Ok(Rendered {
+        image: frame.image,
+        frame: frame.stats,
+        texture: frame.shader.fetch_counters(),
+        levels_built: 0,
+        time,
+    })
 }

@@ -45,8 +45,23 @@ pub struct Stats {
     pub blocks_full: u64,
     /// Texture lookups (live lanes sampled).
     pub lookups: u64,
-    /// Texel fetches.
+    /// Texel fetches (texels read from memory, all levels).
     pub texel_fetches: u64,
+    /// Isotropic probes (1 per lookup for nearest/bilinear/trilinear, N for aniso/Feline).
+    pub probes: u64,
+    /// Bilinear-unit operations (trilinear = 2 per probe; EWA = 1 per 4 texels).
+    pub taps: u64,
+    /// Border-colour texels (not memory reads).
+    pub border_texels: u64,
+    /// Texel fetches per covered pixel.
+    pub fetches_per_pixel: f64,
+    /// Texel fetches per mip level (level 0 first; trailing empty levels dropped).
+    pub fetches_per_level: Vec<u64>,
+    /// Mip levels built over the scene's textures (level 0 included).
+    pub levels_built: u32,
+    /// Modelled texture-unit cycles: one per tap (a bilinear unit doing one footprint
+    /// per clock, misses hidden by prefetching).
+    pub tu_cycles: u64,
 }
 
 impl Stats {
@@ -75,6 +90,25 @@ impl Stats {
             blocks_full: f.blocks_full,
             lookups: r.texture.lookups,
             texel_fetches: r.texture.texel_fetches,
+            probes: r.texture.probes,
+            taps: r.texture.taps,
+            border_texels: r.texture.border_texels,
+            fetches_per_pixel: if f.pixels_covered == 0 {
+                0.0
+            } else {
+                r.texture.texel_fetches as f64 / f.pixels_covered as f64
+            },
+            fetches_per_level: {
+                let n = r
+                    .texture
+                    .per_level
+                    .iter()
+                    .rposition(|&c| c != 0)
+                    .map_or(0, |i| i + 1);
+                r.texture.per_level[..n].to_vec()
+            },
+            levels_built: r.levels_built,
+            tu_cycles: r.texture.taps,
         }
     }
 }

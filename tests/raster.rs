@@ -1453,11 +1453,17 @@ fn perspective_correct_attributes_match_the_ray_plane_intersection() {
 fn builtin_scenes_are_identical_on_1_2_and_7_threads() {
     for name in ["plane", "sphere"] {
         let scene = scenes::builtin(name, 1920, 1080).expect("built-in scene");
-        for filter in [FilterChoice::Nearest, FilterChoice::Bilinear] {
+        for filter in [
+            FilterChoice::Nearest,
+            FilterChoice::Bilinear,
+            FilterChoice::Trilinear,
+            FilterChoice::Feline,
+        ] {
             let opts = RenderOptions {
                 filter,
                 counters: true,
                 cull: CullMode::Back,
+                ..RenderOptions::default()
             };
             let runs: Vec<Rendered> = [1, 2, 7]
                 .iter()

@@ -62,16 +62,67 @@ pub fn clamp_to_edge(i: i64, size: u32) -> u32 {
     i.clamp(0, i64::from(size.saturating_sub(1))) as u32
 }
 
+/// Index returned by the wrap functions for a texel outside the texture under
+/// [`Wrap::ClampToBorder`]: the fetch reads the border colour instead of memory.
+pub const BORDER: u32 = u32::MAX;
+
+/// `mirror(n) = n` for `n >= 0`, else `-(1 + n)` (Vulkan "Wrapping Operation").
+#[inline]
+#[must_use]
+pub const fn mirror(n: i64) -> i64 {
+    if n >= 0 {
+        n
+    } else {
+        -(1 + n)
+    }
+}
+
+/// Mirrored repeat: `(size - 1) - mirror((i mod 2 size) - size)`, in `0..size`.
+///
+/// Returns `0` when `size == 0`.
+#[inline]
+#[must_use]
+pub fn mirrored_repeat(i: i64, size: u32) -> u32 {
+    if size == 0 {
+        return 0;
+    }
+    let n = i64::from(size);
+    let t = i.rem_euclid(2 * n);
+    (n - 1 - mirror(t - n)) as u32
+}
+
+/// Clamp to border: in-range indices as they are, anything else [`BORDER`].
+#[inline]
+#[must_use]
+pub fn clamp_to_border(i: i64, size: u32) -> u32 {
+    if (i as u64) < u64::from(size) {
+        i as u32
+    } else {
+        BORDER
+    }
+}
+
+/// Mirror clamp to edge: `clamp(mirror(i), 0, size - 1)`.
+#[inline]
+#[must_use]
+pub fn mirror_clamp_to_edge(i: i64, size: u32) -> u32 {
+    clamp_to_edge(mirror(i), size)
+}
+
 /// Applies `mode` to integer texel coordinate `i` on an axis of `size` texels.
 ///
-/// Result is in `0..size` (`0` when `size == 0`). Prefer [`Axis::wrap`] in
-/// per-pixel code: it knows whether the size is a power of two.
+/// Result is in `0..size` (`0` when `size == 0`), or [`BORDER`] for
+/// [`Wrap::ClampToBorder`] outside the texture. Prefer [`Axis::wrap`] in per-pixel
+/// code: it knows whether the size is a power of two.
 #[inline]
 #[must_use]
 pub fn wrap(mode: Wrap, i: i64, size: u32) -> u32 {
     match mode {
         Wrap::Repeat => repeat(i, size),
+        Wrap::MirroredRepeat => mirrored_repeat(i, size),
         Wrap::ClampToEdge => clamp_to_edge(i, size),
+        Wrap::ClampToBorder => clamp_to_border(i, size),
+        Wrap::MirrorClampToEdge => mirror_clamp_to_edge(i, size),
     }
 }
 
@@ -136,6 +187,7 @@ impl Axis {
                 }
             }
             Wrap::ClampToEdge => i.clamp(0, i64::from(self.last)) as u32,
+            other => wrap(other, i, self.size),
         }
     }
 }
@@ -154,10 +206,35 @@ mod tests {
         match mode {
             Wrap::Repeat => (((i % n) + n) % n) as u32,
             Wrap::ClampToEdge => i.clamp(0, n - 1) as u32,
+            Wrap::MirroredRepeat => {
+                let t = ((i % (2 * n)) + 2 * n) % (2 * n);
+                if t < n {
+                    t as u32
+                } else {
+                    (2 * n - 1 - t) as u32
+                }
+            }
+            Wrap::ClampToBorder => {
+                if (0..n).contains(&i) {
+                    i as u32
+                } else {
+                    BORDER
+                }
+            }
+            Wrap::MirrorClampToEdge => {
+                let m = if i >= 0 { i } else { -1 - i };
+                m.min(n - 1) as u32
+            }
         }
     }
 
-    const MODES: [Wrap; 2] = [Wrap::Repeat, Wrap::ClampToEdge];
+    const MODES: [Wrap; 5] = [
+        Wrap::Repeat,
+        Wrap::MirroredRepeat,
+        Wrap::ClampToEdge,
+        Wrap::ClampToBorder,
+        Wrap::MirrorClampToEdge,
+    ];
 
     #[test]
     fn floor_exact_values() {
@@ -302,6 +379,28 @@ mod tests {
     }
 
     #[test]
+    fn mirror_modes_closed_forms() {
+        // size 3, period 6: -6..6 gives 0 1 2 2 1 0 | 0 1 2 2 1 0.
+        let want = [0, 1, 2, 2, 1, 0, 0, 1, 2, 2, 1, 0];
+        for (k, i) in (-6..6i64).enumerate() {
+            assert_eq!(mirrored_repeat(i, 3), want[k], "i = {i}");
+            assert_eq!(mirrored_repeat(i + 60, 3), want[k]);
+        }
+        assert_eq!(mirror_clamp_to_edge(-1, 4), 0);
+        assert_eq!(mirror_clamp_to_edge(-2, 4), 1);
+        assert_eq!(mirror_clamp_to_edge(-9, 4), 3);
+        assert_eq!(mirror_clamp_to_edge(9, 4), 3);
+        assert_eq!(clamp_to_border(-1, 4), BORDER);
+        assert_eq!(clamp_to_border(4, 4), BORDER);
+        assert_eq!(clamp_to_border(3, 4), 3);
+        assert_eq!(
+            mirrored_repeat(i64::MIN, 5),
+            mirrored_repeat(i64::MIN % 10, 5)
+        );
+        assert_eq!(mirrored_repeat(7, 0), 0);
+    }
+
+    #[test]
     fn repeat_pot_stays_in_range_for_npot() {
         for size in 1..=40u32 {
             for i in -100..100 {
@@ -333,7 +432,12 @@ mod tests {
                     1e30,
                     -1e30,
                 ] {
-                    assert!(a.wrap(mode, floor_to_i64(u)) < size);
+                    let i = a.wrap(mode, floor_to_i64(u));
+                    if mode == Wrap::ClampToBorder {
+                        assert_eq!(i, BORDER);
+                    } else {
+                        assert!(i < size);
+                    }
                 }
             }
         }

@@ -1,18 +1,36 @@
 //! Texture-unit statistics, compiled out unless asked for.
 //!
-//! Kernels and [`sample_quad`](crate::sample_quad) are generic over
-//! [`Counters`]; with [`NoCounters`] every call is an empty inline function and
-//! disappears. Render threads keep one counter set each and
-//! [`merge`](Counters::merge) them at the end.
+//! Filters are generic over [`Counters`]; with [`NoCounters`] every hook is an empty
+//! inline function and disappears. Render tasks keep one counter set each and
+//! [`merge`](FetchCounters::merge) them at the end (sums of integers, so totals do not
+//! depend on the thread count).
+//!
+//! What is counted:
+//! - a *lookup* is one texture sample of one live pixel (what the shader asked for);
+//! - a *probe* is one isotropic (bilinear/trilinear/nearest) lookup inside a filter:
+//!   1 per lookup for the isotropic filters, `N` for the anisotropic probe filters, the
+//!   texels read for EWA;
+//! - a *tap* is one operation of the bilinear unit: one nearest or bilinear footprint
+//!   on one level (trilinear = 2 taps), or four texels of an EWA loop; the throughput
+//!   model charges one clock per tap;
+//! - a *texel fetch* is one texel read from memory, per level, after wrapping; a
+//!   border-colour texel is not a memory read and is counted separately.
+
+/// Levels tracked per level in [`FetchCounters::per_level`] (a 32768² texture has 16).
+pub const COUNTED_LEVELS: usize = 16;
 
 /// Sink for texture-unit statistics.
-pub trait Counters: Default + Send {
-    /// Adds `n` texture lookups (one per live lane sampled).
-    fn add_lookups(&mut self, n: u64);
-    /// Adds `n` texel fetches (texels read from the texture).
-    fn add_texel_fetches(&mut self, n: u64);
-    /// Adds the counts of `other` into `self`.
-    fn merge(&mut self, other: &Self);
+pub trait Counters {
+    /// Adds `n` lookups.
+    fn lookups(&mut self, n: u64);
+    /// Adds `n` probes.
+    fn probes(&mut self, n: u64);
+    /// Adds `n` taps.
+    fn taps(&mut self, n: u64);
+    /// One texel of `level` read from memory at `(x, y)` (in range).
+    fn texel(&mut self, level: u32, x: u32, y: u32);
+    /// `n` border-colour texels read (no memory access).
+    fn border(&mut self, n: u64);
 }
 
 /// Counters that count nothing; zero-sized, all methods compile to nothing.
@@ -21,22 +39,32 @@ pub struct NoCounters;
 
 impl Counters for NoCounters {
     #[inline(always)]
-    fn add_lookups(&mut self, _n: u64) {}
-
+    fn lookups(&mut self, _n: u64) {}
     #[inline(always)]
-    fn add_texel_fetches(&mut self, _n: u64) {}
-
+    fn probes(&mut self, _n: u64) {}
     #[inline(always)]
-    fn merge(&mut self, _other: &Self) {}
+    fn taps(&mut self, _n: u64) {}
+    #[inline(always)]
+    fn texel(&mut self, _level: u32, _x: u32, _y: u32) {}
+    #[inline(always)]
+    fn border(&mut self, _n: u64) {}
 }
 
-/// Counts lookups and texel fetches (saturating at `u64::MAX`).
+/// Counts lookups, probes, taps and texel fetches per level (saturating).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct FetchCounters {
     /// Texture lookups: one per live lane sampled.
     pub lookups: u64,
-    /// Texel fetches: `Kernel::FETCHES` per lookup (1 nearest, 4 bilinear).
+    /// Isotropic probes.
+    pub probes: u64,
+    /// Nearest/bilinear footprints.
+    pub taps: u64,
+    /// Texels read from memory (all levels).
     pub texel_fetches: u64,
+    /// Border-colour texels (not memory reads).
+    pub border_texels: u64,
+    /// Texels read from memory per level (the last entry also holds deeper levels).
+    pub per_level: [u64; COUNTED_LEVELS],
 }
 
 impl FetchCounters {
@@ -46,23 +74,48 @@ impl FetchCounters {
     pub fn fetches_per_lookup(&self) -> Option<f64> {
         (self.lookups != 0).then(|| self.texel_fetches as f64 / self.lookups as f64)
     }
+
+    /// Adds the counts of `other` into `self`.
+    pub fn merge(&mut self, other: &Self) {
+        self.lookups = self.lookups.saturating_add(other.lookups);
+        self.probes = self.probes.saturating_add(other.probes);
+        self.taps = self.taps.saturating_add(other.taps);
+        self.texel_fetches = self.texel_fetches.saturating_add(other.texel_fetches);
+        self.border_texels = self.border_texels.saturating_add(other.border_texels);
+        for (a, b) in self.per_level.iter_mut().zip(other.per_level) {
+            *a = a.saturating_add(b);
+        }
+    }
+
+    /// The number of levels that had at least one texel read.
+    #[must_use]
+    pub fn levels_touched(&self) -> u32 {
+        self.per_level.iter().filter(|&&n| n != 0).count() as u32
+    }
 }
 
 impl Counters for FetchCounters {
     #[inline]
-    fn add_lookups(&mut self, n: u64) {
+    fn lookups(&mut self, n: u64) {
         self.lookups = self.lookups.saturating_add(n);
     }
-
     #[inline]
-    fn add_texel_fetches(&mut self, n: u64) {
-        self.texel_fetches = self.texel_fetches.saturating_add(n);
+    fn probes(&mut self, n: u64) {
+        self.probes = self.probes.saturating_add(n);
     }
-
     #[inline]
-    fn merge(&mut self, other: &Self) {
-        self.add_lookups(other.lookups);
-        self.add_texel_fetches(other.texel_fetches);
+    fn taps(&mut self, n: u64) {
+        self.taps = self.taps.saturating_add(n);
+    }
+    #[inline]
+    fn texel(&mut self, level: u32, _x: u32, _y: u32) {
+        self.texel_fetches = self.texel_fetches.saturating_add(1);
+        let i = (level as usize).min(COUNTED_LEVELS - 1);
+        self.per_level[i] = self.per_level[i].saturating_add(1);
+    }
+    #[inline]
+    fn border(&mut self, n: u64) {
+        self.border_texels = self.border_texels.saturating_add(n);
     }
 }
 
@@ -73,48 +126,33 @@ mod tests {
     #[test]
     fn no_counters_is_zero_sized() {
         assert_eq!(core::mem::size_of::<NoCounters>(), 0);
-        let mut c = NoCounters;
-        c.add_lookups(5);
-        c.add_texel_fetches(7);
-        c.merge(&NoCounters);
-        assert_eq!(c, NoCounters);
     }
 
     #[test]
     fn fetch_counters_add_and_merge() {
         let mut a = FetchCounters::default();
-        assert_eq!(
-            a,
-            FetchCounters {
-                lookups: 0,
-                texel_fetches: 0
-            }
-        );
         assert_eq!(a.fetches_per_lookup(), None);
-        a.add_lookups(3);
-        a.add_texel_fetches(12);
-        a.add_lookups(1);
-        assert_eq!(
-            a,
-            FetchCounters {
-                lookups: 4,
-                texel_fetches: 12
-            }
-        );
-        assert_eq!(a.fetches_per_lookup(), Some(3.0));
-
-        let mut b = FetchCounters {
-            lookups: 10,
-            texel_fetches: 40,
-        };
+        a.lookups(3);
+        a.probes(3);
+        a.taps(6);
+        for i in 0..12 {
+            a.texel(i % 2, 0, 0);
+        }
+        a.texel(40, 1, 1);
+        a.border(2);
+        assert_eq!(a.lookups, 3);
+        assert_eq!(a.texel_fetches, 13);
+        assert_eq!(a.per_level[0], 6);
+        assert_eq!(a.per_level[1], 6);
+        assert_eq!(a.per_level[COUNTED_LEVELS - 1], 1);
+        assert_eq!(a.levels_touched(), 3);
+        assert_eq!(a.fetches_per_lookup(), Some(13.0 / 3.0));
+        let mut b = a;
         b.merge(&a);
-        assert_eq!(
-            b,
-            FetchCounters {
-                lookups: 14,
-                texel_fetches: 52
-            }
-        );
+        assert_eq!(b.lookups, 6);
+        assert_eq!(b.texel_fetches, 26);
+        assert_eq!(b.border_texels, 4);
+        assert_eq!(b.per_level[1], 12);
     }
 
     #[test]
@@ -122,19 +160,11 @@ mod tests {
         let mut a = FetchCounters {
             lookups: u64::MAX - 1,
             texel_fetches: u64::MAX,
+            ..FetchCounters::default()
         };
-        a.add_lookups(5);
-        a.add_texel_fetches(1);
-        a.merge(&FetchCounters {
-            lookups: 1,
-            texel_fetches: 1,
-        });
-        assert_eq!(
-            a,
-            FetchCounters {
-                lookups: u64::MAX,
-                texel_fetches: u64::MAX
-            }
-        );
+        a.lookups(5);
+        a.texel(0, 0, 0);
+        assert_eq!(a.lookups, u64::MAX);
+        assert_eq!(a.texel_fetches, u64::MAX);
     }
 }

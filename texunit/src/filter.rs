@@ -1,22 +1,40 @@
-//! Filter kernels: one texture lookup at a single `(s, t)` on level 0.
+//! Filter kernels.
 //!
-//! Kernels are zero-sized types implementing [`Kernel`]; the draw picks one
-//! with a `match` on the sampler outside the quad loop and the per-pixel code
-//! is monomorphised for it (no dynamic dispatch, no allocation).
+//! Two layers, both zero-sized types picked once per draw with a `match` outside the
+//! quad loop, so the per-pixel code is monomorphised (no dynamic dispatch, no
+//! allocation):
+//! - [`Kernel`]: one lookup at level 0 with a fixed filter ([`NearestKernel`],
+//!   [`BilinearKernel`]); the fast paths of draws that need no LOD;
+//! - [`QuadKernel`]: a whole pipeline for four lanes that share a footprint: the two
+//!   level-0 kernels, [`MipmapKernel`] (every isotropic min/mag/mip combination,
+//!   trilinear included), [`AnisoKernel`], [`FelineKernel`] and [`EwaKernel`].
 
 use glam::Vec4;
 
-use crate::sampler::{Filter, Sampler, Wrap};
+use crate::counters::Counters;
+use crate::lod::Jacobian;
+use crate::sampler::{Filter, Pipeline, Sampler, Wrap};
 use crate::texture::Texture;
 
+mod aniso;
 mod bilinear;
+mod ewa;
+mod feline;
+mod mipmap;
 mod nearest;
 pub mod taps;
+pub(crate) mod texel4;
 
+pub use aniso::AnisoKernel;
 pub use bilinear::BilinearKernel;
+pub use ewa::{
+    ewa_plan, level_conic, weight_table, Conic, EwaKernel, EwaPlan, MAX_RADIUS, WEIGHT_TABLE_SIZE,
+};
+pub use feline::{feline_plan, FelineKernel, FelinePlan};
+pub use mipmap::MipmapKernel;
 pub use nearest::{nearest_index, NearestKernel};
 
-/// A texture filter kernel (one lookup, level 0).
+/// A level-0 texture filter kernel (one lookup).
 pub trait Kernel: Copy + Send + Sync + 'static {
     /// Texel fetches per lookup (counted even when a weight is zero).
     const FETCHES: u64;
@@ -24,12 +42,13 @@ pub trait Kernel: Copy + Send + Sync + 'static {
     /// The sampler [`Filter`] this kernel implements.
     const FILTER: Filter;
 
-    /// Filters `tex` at normalized coordinates `(s, t)`.
+    /// Filters `tex` at normalized coordinates `(s, t)` (scalar reference path).
     ///
     /// Returns R, G, B, A in `[0, 1]`. Never panics: every `f32` coordinate,
     /// including NaN (addressed like `0.0`) and infinities, gives a defined
     /// texel blend. `sub_texel_bits` is clamped to
-    /// [`MAX_SUB_TEXEL_BITS`](crate::sampler::MAX_SUB_TEXEL_BITS).
+    /// [`MAX_SUB_TEXEL_BITS`](crate::sampler::MAX_SUB_TEXEL_BITS). Valid for
+    /// `Repeat` and `ClampToEdge` on UNORM8 textures.
     fn sample(
         tex: &Texture,
         wrap_s: Wrap,
@@ -39,8 +58,84 @@ pub trait Kernel: Copy + Send + Sync + 'static {
         t: f32,
     ) -> Vec4;
 
-    /// Samples the four lanes of a quad at once (`s[i], t[i]` for lane `i`). Lanes
-    /// outside `mask` return zero. Bit-identical to calling [`Kernel::sample`] per
-    /// live lane; this is the path the renderer uses.
-    fn sample4(tex: &Texture, sampler: &Sampler, s: [f32; 4], t: [f32; 4], mask: u8) -> [Vec4; 4];
+    /// Samples the four lanes of a quad at once (`s[i], t[i]` for lane `i`) at level 0.
+    /// Lanes outside `mask` return zero. On UNORM8 textures without border wraps this
+    /// is bit-identical to [`Kernel::sample`] per live lane; other formats and wraps
+    /// take the general tap path.
+    fn sample4<C: Counters>(
+        tex: &Texture,
+        sampler: &Sampler,
+        s: [f32; 4],
+        t: [f32; 4],
+        mask: u8,
+        counters: &mut C,
+    ) -> [Vec4; 4];
+}
+
+/// What a lookup knows about its footprint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Footprint {
+    /// Derivatives (implicit from the quad, or explicit gradients).
+    Jacobian(Jacobian),
+    /// An explicit LOD (`lambda_base`; bias and clamps still apply); the derivatives are
+    /// zero, so anisotropic filters reduce to the isotropic one.
+    Lod(f32),
+}
+
+/// A complete sampling pipeline for the four lanes of a quad sharing one footprint.
+pub trait QuadKernel: Copy + Send + Sync + 'static {
+    /// The pipeline this kernel implements.
+    const PIPELINE: Pipeline;
+
+    /// Samples lanes `mask` at normalized `(s, t)`; dead lanes return zero. Counts
+    /// probes, taps and texel fetches (the caller counts lookups).
+    fn sample4<C: Counters>(
+        tex: &Texture,
+        sampler: &Sampler,
+        s: Vec4,
+        t: Vec4,
+        fp: &Footprint,
+        mask: u8,
+        c: &mut C,
+    ) -> [Vec4; 4];
+}
+
+impl QuadKernel for NearestKernel {
+    const PIPELINE: Pipeline = Pipeline::Nearest;
+
+    #[inline]
+    fn sample4<C: Counters>(
+        tex: &Texture,
+        sampler: &Sampler,
+        s: Vec4,
+        t: Vec4,
+        _fp: &Footprint,
+        mask: u8,
+        c: &mut C,
+    ) -> [Vec4; 4] {
+        let live = u64::from(mask.count_ones());
+        c.probes(live);
+        c.taps(live);
+        <Self as Kernel>::sample4(tex, sampler, s.into(), t.into(), mask, c)
+    }
+}
+
+impl QuadKernel for BilinearKernel {
+    const PIPELINE: Pipeline = Pipeline::Bilinear;
+
+    #[inline]
+    fn sample4<C: Counters>(
+        tex: &Texture,
+        sampler: &Sampler,
+        s: Vec4,
+        t: Vec4,
+        _fp: &Footprint,
+        mask: u8,
+        c: &mut C,
+    ) -> [Vec4; 4] {
+        let live = u64::from(mask.count_ones());
+        c.probes(live);
+        c.taps(live);
+        <Self as Kernel>::sample4(tex, sampler, s.into(), t.into(), mask, c)
+    }
 }

@@ -45,7 +45,8 @@ pub fn floor4(u: Vec4) -> Vec4 {
 }
 
 /// Wraps integer-valued texel coordinates `f` (one per lane) with `mode` on `axis`.
-/// Every result is in `0..axis.size()`.
+/// Every result is in `0..axis.size()`, or [`BORDER`](crate::address::BORDER) for
+/// [`Wrap::ClampToBorder`] outside the texture.
 #[inline(always)]
 #[must_use]
 pub fn wrap4(axis: Axis, mode: Wrap, f: Vec4) -> [u32; 4] {
@@ -72,6 +73,11 @@ pub fn wrap4(axis: Axis, mode: Wrap, f: Vec4) -> [u32; 4] {
         Wrap::ClampToEdge => {
             to_u32(f.clamp(Vec4::ZERO, Vec4::splat(last as f32))).map(|i| i.min(last))
         }
+        // The rarer modes take the exact integer path per lane (`as i64` saturates, NaN
+        // lanes were replaced by 0 in `floor4`).
+        other => f
+            .to_array()
+            .map(|x| crate::address::wrap(other, x as i64, axis.size())),
     }
 }
 
@@ -103,7 +109,13 @@ mod tests {
                     (f64::from(next()) / f64::from(u32::MAX) * 2.0 - 1.0) as f32 * mag
                 });
                 let f = floor4(Vec4::from(u));
-                for mode in [Wrap::Repeat, Wrap::ClampToEdge] {
+                for mode in [
+                    Wrap::Repeat,
+                    Wrap::MirroredRepeat,
+                    Wrap::ClampToEdge,
+                    Wrap::ClampToBorder,
+                    Wrap::MirrorClampToEdge,
+                ] {
                     let got = wrap4(ax, mode, f);
                     for lane in 0..4 {
                         let want = wrap(mode, floor_to_i64(u[lane]), size);

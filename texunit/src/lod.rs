@@ -1,87 +1,287 @@
-//! Level-of-detail from 2x2 quad derivatives (Vulkan "Scale Factor and
-//! Level-of-Detail Operation", isotropic, coarse derivatives).
-//!
-//! At this stage only the sign of `lambda` is used: it selects the
-//! magnification (`lambda <= 0`) or minification (`lambda > 0`) filter.
+//! Level of detail: from the quad's texture-coordinate derivatives to the footprint,
+//! `lambda`, and the mip level(s) and blend weight (Vulkan "Scale Factor Operation",
+//! "LOD Operation", "Image Level(s) Selection").
+
+use glam::Vec2;
 
 use crate::quad::{QuadCoords, LANE_BL, LANE_TL, LANE_TR};
-use crate::texture::Texture;
+use crate::sampler::{LodFormula, MipmapMode, Sampler};
 
-/// Coarse texel-space derivatives of a quad: `du/dx = u_TR - u_TL`,
-/// `du/dy = u_BL - u_TL` (same for `v`), in texels per pixel.
+/// The Jacobian of the texel-space coordinates `(u, v)` with respect to the screen,
+/// in base-level texels per pixel: `ux = du/dx`, `vx = dv/dx`, `uy = du/dy`, `vy = dv/dy`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct QuadDerivatives {
-    /// `du/dx` in texels per pixel.
-    pub du_dx: f32,
-    /// `dv/dx` in texels per pixel.
-    pub dv_dx: f32,
-    /// `du/dy` in texels per pixel.
-    pub du_dy: f32,
-    /// `dv/dy` in texels per pixel.
-    pub dv_dy: f32,
+pub struct Jacobian {
+    /// `du/dx`.
+    pub ux: f32,
+    /// `dv/dx`.
+    pub vx: f32,
+    /// `du/dy`.
+    pub uy: f32,
+    /// `dv/dy`.
+    pub vy: f32,
 }
 
-impl QuadDerivatives {
-    /// Coarse derivatives of `q` on an axis-scaled texture of `width x height` texels.
+/// The singular-value decomposition of a [`Jacobian`]: the footprint ellipse (image of
+/// the unit pixel disc) has semi-axes `major >= minor >= 0` texels, the major one along
+/// the unit texel-space vector `dir`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ellipse {
+    /// Major semi-axis (largest singular value), texels.
+    pub major: f32,
+    /// Minor semi-axis (smallest singular value), texels.
+    pub minor: f32,
+    /// Unit direction of the major axis in texel space (`(1, 0)` when circular).
+    pub dir: Vec2,
+}
+
+impl Jacobian {
+    /// Coarse derivatives of quad `q` (`TR - TL`, `BL - TL`) on a `width x height` level.
     #[inline]
     #[must_use]
     pub fn coarse(q: &QuadCoords, width: f32, height: f32) -> Self {
+        Self::from_gradients(
+            [q.s[LANE_TR] - q.s[LANE_TL], q.t[LANE_TR] - q.t[LANE_TL]],
+            [q.s[LANE_BL] - q.s[LANE_TL], q.t[LANE_BL] - q.t[LANE_TL]],
+            width,
+            height,
+        )
+    }
+
+    /// From explicit gradients `d(s, t)/dx` and `d(s, t)/dy` (normalized coordinates)
+    /// on a `width x height` level.
+    #[inline]
+    #[must_use]
+    pub fn from_gradients(ddx: [f32; 2], ddy: [f32; 2], width: f32, height: f32) -> Self {
         Self {
-            du_dx: (q.s[LANE_TR] - q.s[LANE_TL]) * width,
-            dv_dx: (q.t[LANE_TR] - q.t[LANE_TL]) * height,
-            du_dy: (q.s[LANE_BL] - q.s[LANE_TL]) * width,
-            dv_dy: (q.t[LANE_BL] - q.t[LANE_TL]) * height,
+            ux: ddx[0] * width,
+            vx: ddx[1] * height,
+            uy: ddy[0] * width,
+            vy: ddy[1] * height,
         }
     }
 
-    /// Coarse derivatives of `q` on `tex` (level 0).
+    /// The scale factors `(rho_x, rho_y)` of `formula` (for `Exact`, the ellipse's
+    /// `(major, minor)`, which is not per screen axis).
     #[inline]
     #[must_use]
-    pub fn for_texture(q: &QuadCoords, tex: &Texture) -> Self {
-        Self::coarse(q, tex.axis_s().size_f32(), tex.axis_t().size_f32())
+    pub fn scale_factors(&self, formula: LodFormula) -> (f32, f32) {
+        match formula {
+            LodFormula::Length => (
+                self.ux.hypot(self.vx).max(0.0),
+                self.uy.hypot(self.vy).max(0.0),
+            ),
+            LodFormula::MaxAbs => (
+                self.ux.abs().max(self.vx.abs()),
+                self.uy.abs().max(self.vy.abs()),
+            ),
+            LodFormula::Exact => {
+                let e = self.ellipse();
+                (e.major, e.minor)
+            }
+        }
     }
 
-    /// Scale factor `rho = max(sqrt(du/dx^2 + dv/dx^2), sqrt(du/dy^2 + dv/dy^2))`.
-    ///
-    /// A NaN derivative in one direction is ignored; NaN in both gives NaN.
+    /// `rho = max(rho_x, rho_y)` of `formula`: the isotropic scale factor.
     #[inline]
     #[must_use]
-    pub fn rho(&self) -> f32 {
-        let x = self.du_dx * self.du_dx + self.dv_dx * self.dv_dx;
-        let y = self.du_dy * self.du_dy + self.dv_dy * self.dv_dy;
-        // sqrt is monotonic, so max(sqrt(x), sqrt(y)) == sqrt(max(x, y)).
-        x.max(y).sqrt()
+    pub fn rho(&self, formula: LodFormula) -> f32 {
+        let (x, y) = self.scale_factors(formula);
+        x.max(y)
     }
 
-    /// `lambda = log2(rho)`; `-inf` for a constant quad.
-    #[inline]
+    /// The footprint ellipse (singular values in `f64`, so a nearly singular Jacobian
+    /// keeps an accurate minor axis: `minor = |det| / major`).
     #[must_use]
-    pub fn lambda(&self) -> f32 {
-        self.rho().log2()
+    pub fn ellipse(&self) -> Ellipse {
+        let (a, b, c, d) = (
+            f64::from(self.ux),
+            f64::from(self.uy),
+            f64::from(self.vx),
+            f64::from(self.vy),
+        );
+        // J Jᵀ = [[p, q], [q, r]] in texel space.
+        let p = a * a + b * b;
+        let r = c * c + d * d;
+        let q = a * c + b * d;
+        let sum = p + r;
+        let det = (a * d - b * c).abs();
+        let disc = ((p - r) * (p - r) + 4.0 * q * q).sqrt();
+        let major2 = 0.5 * (sum + disc);
+        let major = major2.sqrt();
+        let minor = if major > 0.0 { det / major } else { 0.0 };
+        let theta = 0.5 * (2.0 * q).atan2(p - r);
+        let dir = if theta.is_finite() {
+            Vec2::new(theta.cos() as f32, theta.sin() as f32)
+        } else {
+            Vec2::X
+        };
+        Ellipse {
+            major: major as f32,
+            minor: (minor as f32).min(major as f32),
+            dir,
+        }
     }
+}
 
-    /// Whether the quad is minified (`lambda > 0`, i.e. `rho > 1`).
-    ///
-    /// Computed without the logarithm. NaN `rho` counts as magnified.
+/// The anisotropic footprint of the spec (`eta`, `N`, `lambda_base`) and the probe axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Anisotropy {
+    /// `rho_max`, texels.
+    pub rho_max: f32,
+    /// `rho_min`, texels.
+    pub rho_min: f32,
+    /// `eta = min(rho_max / rho_min, max_aniso)`, further limited to `max(rho_max, 1)`
+    /// so the probes never shrink the minor axis below one texel (the spec allows a
+    /// smaller `eta` "whenever the footprint is small").
+    pub eta: f32,
+    /// Probe count `N = ceil(eta)` (at least 1).
+    pub probes: u32,
+    /// `log2(rho_max / eta)` before bias and clamps.
+    pub lambda_base: f32,
+    /// The probe line: its full extent in texels (the major derivative for `Length`
+    /// and `MaxAbs`, the ellipse's major diameter for `Exact`); probes sit at
+    /// `(i / (N + 1) - 1/2) * axis`, `i = 1..=N`.
+    pub axis: Vec2,
+}
+
+/// The spec-style anisotropic footprint of `j` with `formula`, up to `max_aniso`.
+///
+/// Degenerate cases as the spec says: `rho_max = rho_min = 0` gives `eta = 1`;
+/// `rho_min = 0 < rho_max` gives `eta = max_aniso` (then limited as [`Anisotropy::eta`]
+/// says).
+#[must_use]
+pub fn anisotropy(j: &Jacobian, formula: LodFormula, max_aniso: f32) -> Anisotropy {
+    let (rho_max, rho_min, axis) = match formula {
+        LodFormula::Exact => {
+            let e = j.ellipse();
+            (e.major, e.minor, e.dir * (2.0 * e.major))
+        }
+        f => {
+            let (x, y) = j.scale_factors(f);
+            if x > y {
+                (x, y, Vec2::new(j.ux, j.vx))
+            } else {
+                (y, x, Vec2::new(j.uy, j.vy))
+            }
+        }
+    };
+    let ratio = if rho_max == 0.0 {
+        1.0
+    } else if rho_min == 0.0 {
+        max_aniso
+    } else {
+        rho_max / rho_min
+    };
+    let eta = if ratio.is_nan() {
+        1.0
+    } else {
+        ratio.min(max_aniso).min(rho_max.max(1.0)).max(1.0)
+    };
+    Anisotropy {
+        rho_max,
+        rho_min,
+        eta,
+        probes: eta.ceil() as u32,
+        lambda_base: (rho_max / eta).log2(),
+        axis,
+    }
+}
+
+/// `lambda = clamp(lambda_base + bias, min_lod, max_lod)` (NaN gives `min_lod`).
+#[inline]
+#[must_use]
+pub fn final_lod(lambda_base: f32, sampler: &Sampler) -> f32 {
+    let l = lambda_base + sampler.effective_lod_bias();
+    let (lo, hi) = (sampler.min_lod, sampler.max_lod.max(sampler.min_lod));
+    if l.is_nan() {
+        lo
+    } else {
+        l.max(lo).min(hi)
+    }
+}
+
+/// The mip level(s) of one lookup and the blend between them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LevelChoice {
+    /// Magnified (`lambda <= 0`): the mag filter at the base level.
+    pub magnified: bool,
+    /// The first (finer) level.
+    pub lo: u32,
+    /// The second level (equal to `lo` when only one level is read).
+    pub hi: u32,
+    /// Weight of `hi` in units of `2^-bits`, `0..2^bits` (`0` when one level is read).
+    pub weight: u32,
+    /// Fraction bits of `weight`.
+    pub bits: u8,
+}
+
+impl LevelChoice {
+    /// Whether two levels are blended.
     #[inline]
     #[must_use]
-    pub fn is_minified(&self) -> bool {
-        self.rho() > 1.0
+    pub const fn blends(&self) -> bool {
+        self.weight != 0
+    }
+}
+
+/// Levels for `lambda` (already biased and clamped) on a texture of `levels` levels.
+///
+/// `d' = base + clamp(lambda, 0, q)` with `q` the last level above the base;
+/// `Nearest`: `d = ceil(d' + 1/2) - 1`; `Linear`: `floor(d')` and the next level,
+/// weighted by `frac(d')` truncated to `mipmap_bits`; `None`: the base level.
+#[must_use]
+pub fn select_levels(lambda: f32, sampler: &Sampler, levels: u32) -> LevelChoice {
+    let last = levels.saturating_sub(1);
+    let base = sampler.base_level.min(last);
+    let bits = sampler.effective_mipmap_bits();
+    let one = |level| LevelChoice {
+        magnified: false,
+        lo: level,
+        hi: level,
+        weight: 0,
+        bits,
+    };
+    if lambda.is_nan() || lambda <= 0.0 {
+        return LevelChoice {
+            magnified: true,
+            ..one(base)
+        };
+    }
+    let q = (last - base) as f32;
+    let d = lambda.min(q);
+    match sampler.mipmap_mode {
+        MipmapMode::None => one(base),
+        MipmapMode::Nearest => {
+            let n = ((d + 0.5).ceil() - 1.0).max(0.0) as u32;
+            one(base + n.min(last - base))
+        }
+        MipmapMode::Linear => {
+            let lo = d.floor();
+            let frac = d - lo;
+            let lo = base + lo as u32;
+            let weight = (frac * (1u32 << bits) as f32) as u32;
+            if lo >= last || weight == 0 {
+                one(lo.min(last))
+            } else {
+                LevelChoice {
+                    magnified: false,
+                    lo,
+                    hi: lo + 1,
+                    weight,
+                    bits,
+                }
+            }
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sampler::Wrap;
 
-    /// A quad whose texel-space footprint is `ddx` per pixel in x and `ddy` in y,
-    /// on a `w x h` texture.
-    fn quad(w: f32, h: f32, ddx: (f32, f32), ddy: (f32, f32)) -> QuadCoords {
-        let (s0, t0) = (0.25, 0.5);
-        QuadCoords {
-            s: [s0, s0 + ddx.0 / w, s0 + ddy.0 / w, s0 + (ddx.0 + ddy.0) / w],
-            t: [t0, t0 + ddx.1 / h, t0 + ddy.1 / h, t0 + (ddx.1 + ddy.1) / h],
-        }
+    fn jac(ux: f32, vx: f32, uy: f32, vy: f32) -> Jacobian {
+        Jacobian { ux, vx, uy, vy }
     }
 
     #[test]
@@ -90,94 +290,149 @@ mod tests {
             s: [0.0, 0.25, 0.5, 100.0],
             t: [0.0, 0.125, 0.75, -100.0],
         };
-        let d = QuadDerivatives::coarse(&q, 16.0, 8.0);
-        assert_eq!(
-            d,
-            QuadDerivatives {
-                du_dx: 4.0,
-                dv_dx: 1.0,
-                du_dy: 8.0,
-                dv_dy: 6.0
-            }
-        );
+        let j = Jacobian::coarse(&q, 16.0, 8.0);
+        assert_eq!(j, jac(4.0, 1.0, 8.0, 6.0));
         // rho = max(sqrt(17), sqrt(100)) = 10.
-        assert_eq!(d.rho(), 10.0);
-        assert_eq!(d.lambda(), 10.0f32.log2());
-        assert!(d.is_minified());
+        assert_eq!(j.rho(LodFormula::Length), 10.0);
+        assert_eq!(j.rho(LodFormula::MaxAbs), 8.0);
     }
 
     #[test]
-    fn lambda_closed_forms() {
-        let w = 64.0;
-        let h = 32.0;
-        for (ddx, ddy, lambda) in [
-            ((2.0, 0.0), (0.0, 2.0), 1.0),
-            ((0.5, 0.0), (0.0, 0.5), -1.0),
-            ((0.0, 0.0), (0.0, 4.0), 2.0),
-            ((0.0, 8.0), (0.0, 0.0), 3.0),
-            ((1.0, 0.0), (0.0, 1.0), 0.0),
-            ((0.25, 0.0), (0.0, 0.125), -2.0),
-        ] {
-            let d = QuadDerivatives::coarse(&quad(w, h, ddx, ddy), w, h);
-            assert_eq!(d.lambda(), lambda, "ddx {ddx:?} ddy {ddy:?}");
-            assert_eq!(d.is_minified(), lambda > 0.0);
+    fn lambda_doubles_with_uv_scale() {
+        // Scaling uv by 2 adds exactly 1 to lambda, for every formula.
+        for formula in [LodFormula::Length, LodFormula::MaxAbs, LodFormula::Exact] {
+            for j in [
+                jac(3.0, 0.5, -0.25, 2.0),
+                jac(1.0, 0.0, 0.0, 1.0),
+                jac(0.1, 7.0, 2.0, -0.3),
+            ] {
+                let j2 = jac(2.0 * j.ux, 2.0 * j.vx, 2.0 * j.uy, 2.0 * j.vy);
+                let l1 = j.rho(formula).log2();
+                let l2 = j2.rho(formula).log2();
+                assert!((l2 - l1 - 1.0).abs() < 1e-6, "{formula:?} {j:?}");
+            }
         }
-        // 3-4-5 triangle: rho = 5.
-        let d = QuadDerivatives {
-            du_dx: 3.0,
-            dv_dx: -4.0,
-            du_dy: 0.0,
-            dv_dy: 1.0,
-        };
-        assert_eq!(d.rho(), 5.0);
     }
 
     #[test]
-    fn exactly_one_texel_per_pixel_is_magnification() {
-        let d = QuadDerivatives {
-            du_dx: 1.0,
-            dv_dx: 0.0,
-            du_dy: 0.0,
-            dv_dy: -1.0,
-        };
-        assert_eq!(d.lambda(), 0.0);
-        assert!(!d.is_minified());
-        // Components below 1 but length above 1 is minification.
-        let d = QuadDerivatives {
-            du_dx: 0.8,
-            dv_dx: 0.8,
-            du_dy: 0.0,
-            dv_dy: 0.0,
-        };
-        assert!(d.lambda() > 0.0);
-        assert!(d.is_minified());
+    fn ellipse_closed_forms() {
+        // Axis-aligned: semi-axes are the derivative lengths.
+        let e = jac(4.0, 0.0, 0.0, 1.0).ellipse();
+        assert_eq!((e.major, e.minor), (4.0, 1.0));
+        assert!((e.dir - Vec2::X).length() < 1e-6 || (e.dir + Vec2::X).length() < 1e-6);
+        // A rotation by 30 degrees of diag(3, 0.5).
+        let (c, s) = (30f32.to_radians().cos(), 30f32.to_radians().sin());
+        let e = jac(3.0 * c, 3.0 * s, -0.5 * s, 0.5 * c).ellipse();
+        assert!((e.major - 3.0).abs() < 1e-5 && (e.minor - 0.5).abs() < 1e-5);
+        assert!((e.dir.x.abs() - c).abs() < 1e-5 && (e.dir.y.abs() - s).abs() < 1e-5);
+        // Shear: J = [[1, 1], [0, 1]] has singular values golden ratio and its inverse.
+        let phi = (1.0 + 5f32.sqrt()) / 2.0;
+        let e = jac(1.0, 0.0, 1.0, 1.0).ellipse();
+        assert!((e.major - phi).abs() < 1e-5 && (e.minor - 1.0 / phi).abs() < 1e-5);
+        // Exact never exceeds Length and at least MaxAbs per the spec's bounds.
+        let j = jac(0.3, -2.0, 1.5, 0.7);
+        let e = j.ellipse();
+        assert!(e.major >= j.rho(LodFormula::MaxAbs) - 1e-6);
+        assert!(e.major <= 2f32.sqrt() * (0.3 + 2.0 + 1.5 + 0.7));
+        // Singular: minor 0.
+        let e = jac(2.0, 1.0, 4.0, 2.0).ellipse();
+        assert_eq!(e.minor, 0.0);
+        assert_eq!(jac(0.0, 0.0, 0.0, 0.0).ellipse().major, 0.0);
     }
 
     #[test]
-    fn constant_quad_is_magnified() {
-        let q = QuadCoords::splat(0.3, 0.7);
-        let d = QuadDerivatives::coarse(&q, 256.0, 256.0);
-        assert_eq!(d.rho(), 0.0);
-        assert_eq!(d.lambda(), f32::NEG_INFINITY);
-        assert!(!d.is_minified());
+    fn anisotropy_rules() {
+        // 8:1 footprint, limit 16: eta 8, N 8, lambda_base = log2(8 / 8) = 0.
+        let a = anisotropy(&jac(8.0, 0.0, 0.0, 1.0), LodFormula::Length, 16.0);
+        assert_eq!((a.eta, a.probes, a.lambda_base), (8.0, 8, 0.0));
+        assert_eq!(a.axis, Vec2::new(8.0, 0.0));
+        // Limit 4: eta 4, lambda = log2(2) = 1.
+        let a = anisotropy(&jac(8.0, 0.0, 0.0, 1.0), LodFormula::Length, 4.0);
+        assert_eq!((a.eta, a.probes, a.lambda_base), (4.0, 4, 1.0));
+        // Major along y.
+        let a = anisotropy(&jac(1.0, 0.0, 0.0, 5.5), LodFormula::Length, 16.0);
+        assert_eq!((a.eta, a.probes), (5.5, 6));
+        assert_eq!(a.axis, Vec2::new(0.0, 5.5));
+        // Degenerate: all zero -> 1; minor zero -> max_aniso (limited by rho_max).
+        let a = anisotropy(&jac(0.0, 0.0, 0.0, 0.0), LodFormula::Length, 16.0);
+        assert_eq!((a.eta, a.probes), (1.0, 1));
+        let a = anisotropy(&jac(32.0, 0.0, 0.0, 0.0), LodFormula::Length, 16.0);
+        assert_eq!((a.eta, a.probes, a.lambda_base), (16.0, 16, 1.0));
+        // A small footprint never gets more probes than texels along its major axis.
+        let a = anisotropy(&jac(0.5, 0.0, 0.0, 0.01), LodFormula::Length, 16.0);
+        assert_eq!((a.eta, a.probes), (1.0, 1));
+        // Exact: the probe line is the major diameter.
+        let a = anisotropy(&jac(8.0, 0.0, 0.0, 1.0), LodFormula::Exact, 16.0);
+        assert_eq!(a.probes, 8);
+        assert!((a.axis.length() - 16.0).abs() < 1e-5);
     }
 
     #[test]
-    fn nan_derivatives_do_not_panic() {
-        let d = QuadDerivatives {
-            du_dx: f32::NAN,
-            dv_dx: 0.0,
-            du_dy: 2.0,
-            dv_dy: 0.0,
+    fn lod_bias_and_clamps() {
+        let s = Sampler {
+            lod_bias: 1.5,
+            min_lod: 0.5,
+            max_lod: 3.0,
+            ..Sampler::trilinear(Wrap::Repeat)
         };
-        assert_eq!(d.rho(), 2.0);
-        let d = QuadDerivatives {
-            du_dx: f32::NAN,
-            dv_dx: 0.0,
-            du_dy: f32::NAN,
-            dv_dy: 0.0,
+        assert_eq!(final_lod(1.0, &s), 2.5);
+        assert_eq!(final_lod(-5.0, &s), 0.5);
+        assert_eq!(final_lod(10.0, &s), 3.0);
+        assert_eq!(final_lod(f32::NAN, &s), 0.5);
+        assert_eq!(final_lod(f32::INFINITY, &s), 3.0);
+        // min > max: max is raised to min.
+        let s = Sampler {
+            min_lod: 2.0,
+            max_lod: 1.0,
+            ..Sampler::trilinear(Wrap::Repeat)
         };
-        assert!(d.rho().is_nan());
-        assert!(!d.is_minified());
+        assert_eq!(final_lod(0.0, &s), 2.0);
+    }
+
+    #[test]
+    fn level_selection() {
+        let lin = Sampler::trilinear(Wrap::Repeat);
+        // Magnified: base level, mag filter.
+        let c = select_levels(0.0, &lin, 11);
+        assert!(c.magnified && c.lo == 0 && !c.blends());
+        // 2.25: levels 2 and 3, weight 0.25 * 256 = 64.
+        let c = select_levels(2.25, &lin, 11);
+        assert_eq!((c.magnified, c.lo, c.hi, c.weight), (false, 2, 3, 64));
+        // Beyond the last level: clamped, one level.
+        let c = select_levels(30.0, &lin, 11);
+        assert_eq!((c.lo, c.hi, c.weight), (10, 10, 0));
+        // Exactly an integer: one level.
+        let c = select_levels(3.0, &lin, 11);
+        assert_eq!((c.lo, c.weight), (3, 0));
+        // Mipmap precision: 2 bits truncates 0.7 to 0.5.
+        let s = Sampler {
+            mipmap_bits: 2,
+            ..lin
+        };
+        assert_eq!(select_levels(1.7, &s, 11).weight, 2);
+        // Nearest: ceil(d + 0.5) - 1: 1.5 -> 1, 1.51 -> 2, 0.4 -> 0.
+        let near = Sampler {
+            mipmap_mode: MipmapMode::Nearest,
+            ..lin
+        };
+        assert_eq!(select_levels(1.5, &near, 11).lo, 1);
+        assert_eq!(select_levels(1.51, &near, 11).lo, 2);
+        assert_eq!(select_levels(0.4, &near, 11).lo, 0);
+        // Base level 2 shifts everything.
+        let b = Sampler {
+            base_level: 2,
+            ..lin
+        };
+        assert_eq!(select_levels(1.25, &b, 11).lo, 3);
+        assert_eq!(select_levels(-1.0, &b, 11).lo, 2);
+        assert_eq!(select_levels(100.0, &b, 11).lo, 10);
+        // None: always the base.
+        let none = Sampler {
+            mipmap_mode: MipmapMode::None,
+            ..lin
+        };
+        assert_eq!(select_levels(5.0, &none, 11).lo, 0);
+        // A one-level texture.
+        assert_eq!(select_levels(5.0, &lin, 1).lo, 0);
     }
 }

@@ -1,9 +1,15 @@
-//! RGBA8 UNORM textures (level 0), row-major, row `0` at `t` near `0`.
+//! Textures: level 0 in one of the [`Format`]s, row-major, row `0` at `t` near `0`,
+//! and a lazily built mip pyramid.
 
 use core::fmt;
 use core::num::NonZeroU32;
+use std::sync::OnceLock;
 
 use crate::address::Axis;
+use crate::format::Format;
+use crate::level::{Level, Texels};
+use crate::mip::{downsample, level_count, MipFilter};
+use crate::unorm::vec4_to_texel;
 
 /// Largest supported width or height, in texels.
 pub const MAX_TEXTURE_SIZE: u32 = 32768;
@@ -29,7 +35,16 @@ pub enum TextureError {
         /// The per-side limit ([`MAX_TEXTURE_SIZE`]).
         max: u32,
     },
-    /// The byte buffer is not `width * height * 4` bytes long.
+    /// 8-bit data was given for a float format.
+    #[error("format {} needs float texels", .0.name())]
+    FormatMismatch(Format),
+    /// A float texel is NaN or infinite.
+    #[error("texel {index} is not finite")]
+    NonFinite {
+        /// Texel index (row-major).
+        index: usize,
+    },
+    /// The texel buffer is not `width * height * 4` values long.
     #[error("texel data has {got} bytes, expected {expected}")]
     SizeMismatch {
         /// `width * height * 4`.
@@ -39,23 +54,32 @@ pub enum TextureError {
     },
 }
 
-/// An RGBA8 UNORM texture, level 0 only.
+/// A texture: level 0 and its mip pyramid, built lazily.
 ///
-/// Texels are stored row-major, 4 bytes each (R, G, B, A), row `0` first;
-/// texel `(x, y)` covers texture coordinates
-/// `[x / width, (x + 1) / width) x [y / height, (y + 1) / height)`.
+/// Level-0 texels are stored row-major, row `0` first; texel `(x, y)` covers texture
+/// coordinates `[x / width, (x + 1) / width) x [y / height, (y + 1) / height)`.
+/// Levels `1..level_count()` are computed with the texture's [`MipFilter`] the first
+/// time [`Texture::level`] asks for them, once, thread-safely; a scene that never
+/// minifies builds none ([`Texture::levels_built`] reports it).
 ///
-/// Immutable after creation, so it is `Send + Sync` and can be shared by
-/// render threads. `Debug` prints the size only, never the texels.
-#[derive(Clone, PartialEq, Eq)]
+/// `Send + Sync`, shared by render threads. `Debug` prints the size, never the texels.
+#[derive(Clone)]
 pub struct Texture {
-    axis_s: Axis,
-    axis_t: Axis,
-    bytes: Vec<u8>,
+    base: Level,
+    mip_filter: MipFilter,
+    /// Levels `1..`, index `n - 1` for level `n`.
+    upper: Box<[OnceLock<Level>]>,
 }
 
-/// Validates a size and returns its axes and byte length.
-fn validate(width: u32, height: u32) -> Result<(Axis, Axis, usize), TextureError> {
+impl PartialEq for Texture {
+    /// Same format, level-0 texels and mip filter (built levels follow from those).
+    fn eq(&self, other: &Self) -> bool {
+        self.base == other.base && self.mip_filter == other.mip_filter
+    }
+}
+
+/// Validates a size and returns it and the number of texel components.
+fn validate(width: u32, height: u32) -> Result<(NonZeroU32, NonZeroU32, usize), TextureError> {
     let (Some(w), Some(h)) = (NonZeroU32::new(width), NonZeroU32::new(height)) else {
         return Err(TextureError::ZeroSize { width, height });
     };
@@ -72,13 +96,21 @@ fn validate(width: u32, height: u32) -> Result<(Axis, Axis, usize), TextureError
         .checked_mul(height as usize)
         .and_then(|n| n.checked_mul(4))
         .ok_or(too_large)?;
-    Ok((Axis::new(w), Axis::new(h), len))
+    Ok((w, h, len))
 }
 
 impl Texture {
-    /// Creates a texture from `width * height * 4` RGBA bytes, row `0` first.
-    ///
-    /// Takes ownership of `bytes` without copying.
+    fn from_level(base: Level) -> Self {
+        let n = level_count(base.width(), base.height()) as usize;
+        Self {
+            base,
+            mip_filter: MipFilter::Box,
+            upper: (1..n).map(|_| OnceLock::new()).collect(),
+        }
+    }
+
+    /// Creates an `Rgba8Unorm` texture from `width * height * 4` RGBA bytes, row `0`
+    /// first. Takes ownership of `bytes` without copying.
     ///
     /// # Errors
     ///
@@ -86,21 +118,65 @@ impl Texture {
     /// if a side exceeds [`MAX_TEXTURE_SIZE`], [`TextureError::SizeMismatch`]
     /// if `bytes.len() != width * height * 4` (checked in that order).
     pub fn from_rgba8(width: u32, height: u32, bytes: Vec<u8>) -> Result<Self, TextureError> {
-        let (axis_s, axis_t, expected) = validate(width, height)?;
+        Self::from_rgba8_as(width, height, bytes, Format::Rgba8Unorm)
+    }
+
+    /// Creates an 8-bit texture (`Rgba8Unorm` or `Rgba8Srgb`) from RGBA bytes.
+    ///
+    /// # Errors
+    ///
+    /// As [`Texture::from_rgba8`], and [`TextureError::FormatMismatch`] for
+    /// `Rgba32Float`.
+    pub fn from_rgba8_as(
+        width: u32,
+        height: u32,
+        bytes: Vec<u8>,
+        format: Format,
+    ) -> Result<Self, TextureError> {
+        let (w, h, expected) = validate(width, height)?;
+        if format == Format::Rgba32Float {
+            return Err(TextureError::FormatMismatch(format));
+        }
         if bytes.len() != expected {
             return Err(TextureError::SizeMismatch {
                 expected,
                 got: bytes.len(),
             });
         }
-        Ok(Self {
-            axis_s,
-            axis_t,
-            bytes,
-        })
+        Ok(Self::from_level(Level::new(
+            w,
+            h,
+            format,
+            Texels::Bytes(bytes.into_boxed_slice()),
+        )))
     }
 
-    /// Creates a texture whose texel `(x, y)` is `f(x, y)`.
+    /// Creates an `Rgba32Float` texture from `width * height * 4` floats (linear RGBA).
+    ///
+    /// # Errors
+    ///
+    /// As [`Texture::from_rgba8`] (the length counts floats), and
+    /// [`TextureError::NonFinite`] if a value is NaN or infinite.
+    pub fn from_rgba32f(width: u32, height: u32, texels: Vec<f32>) -> Result<Self, TextureError> {
+        let (w, h, expected) = validate(width, height)?;
+        if texels.len() != expected {
+            return Err(TextureError::SizeMismatch {
+                expected,
+                got: texels.len(),
+            });
+        }
+        if let Some(i) = texels.iter().position(|v| !v.is_finite()) {
+            return Err(TextureError::NonFinite { index: i / 4 });
+        }
+        Ok(Self::from_level(Level::new(
+            w,
+            h,
+            Format::Rgba32Float,
+            Texels::Floats(texels.into_boxed_slice()),
+        )))
+    }
+
+    /// Creates an `Rgba8Unorm` texture whose texel `(x, y)` is `f(x, y)`.
     ///
     /// `f` is called once per texel in storage order (row `0` first, `x`
     /// increasing within a row).
@@ -114,49 +190,109 @@ impl Texture {
         height: u32,
         mut f: impl FnMut(u32, u32) -> [u8; 4],
     ) -> Result<Self, TextureError> {
-        let (axis_s, axis_t, len) = validate(width, height)?;
+        let (_, _, len) = validate(width, height)?;
         let mut bytes = Vec::with_capacity(len);
         for y in 0..height {
             for x in 0..width {
                 bytes.extend_from_slice(&f(x, y));
             }
         }
-        Ok(Self {
-            axis_s,
-            axis_t,
-            bytes,
-        })
+        Self::from_rgba8(width, height, bytes)
+    }
+
+    /// Returns the texture with another mip filter (levels above 0 not yet built).
+    #[must_use]
+    pub fn with_mip_filter(mut self, filter: MipFilter) -> Self {
+        self.mip_filter = filter;
+        self.upper = (0..self.upper.len()).map(|_| OnceLock::new()).collect();
+        self
+    }
+
+    /// The downsampling filter of the pyramid.
+    #[inline]
+    #[must_use]
+    pub fn mip_filter(&self) -> MipFilter {
+        self.mip_filter
+    }
+
+    /// The texel format.
+    #[inline]
+    #[must_use]
+    pub fn format(&self) -> Format {
+        self.base.format()
+    }
+
+    /// Number of levels, `floor(log2(max(width, height))) + 1`.
+    #[inline]
+    #[must_use]
+    pub fn level_count(&self) -> u32 {
+        self.upper.len() as u32 + 1
+    }
+
+    /// Level `n` (clamped to the last level), built on first use from level `n - 1`.
+    #[inline]
+    #[must_use]
+    pub fn level(&self, n: u32) -> &Level {
+        if n == 0 {
+            return &self.base;
+        }
+        let n = n.min(self.upper.len() as u32);
+        let slot = &self.upper[n as usize - 1];
+        if let Some(l) = slot.get() {
+            return l;
+        }
+        self.build(n)
+    }
+
+    #[cold]
+    fn build(&self, n: u32) -> &Level {
+        let prev = self.level(n - 1);
+        self.upper[n as usize - 1].get_or_init(|| downsample(prev, &self.mip_filter))
+    }
+
+    /// Level 0.
+    #[inline]
+    #[must_use]
+    pub fn base(&self) -> &Level {
+        &self.base
+    }
+
+    /// Levels built so far, level 0 included.
+    #[must_use]
+    pub fn levels_built(&self) -> u32 {
+        1 + self.upper.iter().filter(|l| l.get().is_some()).count() as u32
     }
 
     /// Width in texels (at least 1).
     #[inline]
     #[must_use]
     pub fn width(&self) -> u32 {
-        self.axis_s.size()
+        self.base.width()
     }
 
     /// Height in texels (at least 1).
     #[inline]
     #[must_use]
     pub fn height(&self) -> u32 {
-        self.axis_t.size()
+        self.base.height()
     }
 
-    /// The `s` (x) axis with its precomputed addressing constants.
+    /// The level-0 `s` (x) axis with its precomputed addressing constants.
     #[inline]
     #[must_use]
     pub fn axis_s(&self) -> Axis {
-        self.axis_s
+        self.base.axis_s()
     }
 
-    /// The `t` (y) axis with its precomputed addressing constants.
+    /// The level-0 `t` (y) axis with its precomputed addressing constants.
     #[inline]
     #[must_use]
     pub fn axis_t(&self) -> Axis {
-        self.axis_t
+        self.base.axis_t()
     }
 
-    /// The RGBA bytes of texel `(x, y)`.
+    /// The RGBA bytes of level-0 texel `(x, y)` (for `Rgba32Float`, the values encoded
+    /// to UNORM8).
     ///
     /// # Panics
     ///
@@ -174,32 +310,30 @@ impl Texture {
         self.fetch(x, y)
     }
 
-    /// The RGBA bytes of texel `(x, y)`, or `None` if out of range.
+    /// The RGBA bytes of level-0 texel `(x, y)`, or `None` if out of range.
     #[inline]
     #[must_use]
     pub fn get(&self, x: u32, y: u32) -> Option<[u8; 4]> {
         (x < self.width() && y < self.height()).then(|| self.fetch(x, y))
     }
 
-    /// Texel fetch for coordinates already wrapped into range (hot path).
-    ///
-    /// Out-of-range coordinates are a bug in the caller: they trip a debug
-    /// assertion, and in release builds either read another in-bounds texel or
-    /// panic on the slice bound (never undefined behaviour).
+    /// Level-0 texel bytes for coordinates already wrapped into range.
     #[inline]
     #[must_use]
     pub(crate) fn fetch(&self, x: u32, y: u32) -> [u8; 4] {
         debug_assert!(x < self.width() && y < self.height());
-        let i = (y as usize * self.width() as usize + x as usize) * 4;
-        let b = &self.bytes[i..i + 4];
-        [b[0], b[1], b[2], b[3]]
+        match self.base.texels() {
+            Texels::Bytes(b) => Level::fetch_bytes(b, self.width(), x, y),
+            Texels::Floats(_) => vec4_to_texel(self.base.texel_linear(x, y)),
+        }
     }
 
-    /// All texels as RGBA bytes, row `0` first (for hashing or PNG encoding).
+    /// Level-0 texels as RGBA bytes, row `0` first (for hashing or PNG encoding);
+    /// empty for `Rgba32Float`.
     #[inline]
     #[must_use]
     pub fn as_bytes(&self) -> &[u8] {
-        &self.bytes
+        self.base.bytes().unwrap_or(&[])
     }
 }
 
@@ -208,7 +342,8 @@ impl fmt::Debug for Texture {
         f.debug_struct("Texture")
             .field("width", &self.width())
             .field("height", &self.height())
-            .field("format", &"RGBA8_UNORM")
+            .field("format", &self.format().name())
+            .field("levels", &self.level_count())
             .finish_non_exhaustive()
     }
 }
@@ -382,7 +517,7 @@ mod tests {
         let s = format!("{tex:?}");
         assert_eq!(
             s,
-            r#"Texture { width: 64, height: 64, format: "RGBA8_UNORM", .. }"#
+            r#"Texture { width: 64, height: 64, format: "rgba8-unorm", levels: 7, .. }"#
         );
     }
 }

@@ -4,9 +4,12 @@
 use glam::Vec4;
 
 use crate::address::Axis;
+use crate::counters::Counters;
 use crate::filter::taps::linear_taps;
+use crate::filter::texel4::{fast_path, linear4};
 use crate::filter::Kernel;
 use crate::lanes::{floor4, for_live_lanes, wrap4};
+use crate::level::Level;
 use crate::sampler::{clamp_sub_texel_bits, Filter, Sampler, Wrap};
 use crate::texture::Texture;
 use crate::unorm::{texel_to_vec4_raw, UNORM8_SCALE};
@@ -66,20 +69,33 @@ impl Kernel for BilinearKernel {
     }
 
     #[inline]
-    fn sample4(tex: &Texture, sampler: &Sampler, s: [f32; 4], t: [f32; 4], mask: u8) -> [Vec4; 4] {
+    fn sample4<C: Counters>(
+        tex: &Texture,
+        sampler: &Sampler,
+        s: [f32; 4],
+        t: [f32; 4],
+        mask: u8,
+        counters: &mut C,
+    ) -> [Vec4; 4] {
+        let Some(bytes) = tex.base().bytes().filter(|_| fast_path(tex, sampler)) else {
+            return linear4(tex.base(), 0, sampler, s.into(), t.into(), mask, counters);
+        };
         let bits = u32::from(clamp_sub_texel_bits(sampler.sub_texel_bits));
         let one = (1u32 << bits) as f32;
         let (ax, ay) = (tex.axis_s(), tex.axis_t());
         let (x0, x1, a) = taps4(ax, sampler.wrap_s, Vec4::from(s), bits);
         let (y0, y1, b) = taps4(ay, sampler.wrap_t, Vec4::from(t), bits);
         let scale = UNORM8_SCALE * one * one;
+        let w = ax.size();
+        let mut fetch = |x: u32, y: u32| {
+            counters.texel(0, x, y);
+            texel_to_vec4_raw(Level::fetch_bytes(bytes, w, x, y))
+        };
         for_live_lanes(mask, |i| {
             let (a1, b1) = (a[i], b[i]);
             let (a0, b0) = (one - a1, one - b1);
-            let row0 = texel_to_vec4_raw(tex.fetch(x0[i], y0[i])) * a0
-                + texel_to_vec4_raw(tex.fetch(x1[i], y0[i])) * a1;
-            let row1 = texel_to_vec4_raw(tex.fetch(x0[i], y1[i])) * a0
-                + texel_to_vec4_raw(tex.fetch(x1[i], y1[i])) * a1;
+            let row0 = fetch(x0[i], y0[i]) * a0 + fetch(x1[i], y0[i]) * a1;
+            let row1 = fetch(x0[i], y1[i]) * a0 + fetch(x1[i], y1[i]) * a1;
             (row0 * b0 + row1 * b1) / scale
         })
     }
@@ -90,7 +106,7 @@ impl Kernel for BilinearKernel {
 /// to `bits`, computed exactly as [`linear_taps`] does (the half-texel offset is
 /// applied in units of `2^-(bits+1)`, so `u - 0.5` is never rounded).
 #[inline]
-fn taps4(axis: Axis, wrap: Wrap, st: Vec4, bits: u32) -> ([u32; 4], [u32; 4], [f32; 4]) {
+pub(crate) fn taps4(axis: Axis, wrap: Wrap, st: Vec4, bits: u32) -> ([u32; 4], [u32; 4], [f32; 4]) {
     let unit = (1u32 << (bits + 1)) as f32;
     let fixed = floor4(st * axis.size_f32() * unit) - Vec4::splat((1u32 << bits) as f32);
     let i0 = (fixed * (1.0 / unit)).floor();

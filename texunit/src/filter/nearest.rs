@@ -3,8 +3,11 @@
 use glam::Vec4;
 
 use crate::address::{floor_to_i64, Axis};
+use crate::counters::Counters;
+use crate::filter::texel4::{fast_path, nearest4};
 use crate::filter::Kernel;
 use crate::lanes::{floor4, for_live_lanes, wrap4};
+use crate::level::Level;
 use crate::sampler::{Filter, Sampler, Wrap};
 use crate::texture::Texture;
 use crate::unorm::texel_to_vec4;
@@ -42,11 +45,24 @@ impl Kernel for NearestKernel {
     }
 
     #[inline]
-    fn sample4(tex: &Texture, sampler: &Sampler, s: [f32; 4], t: [f32; 4], mask: u8) -> [Vec4; 4] {
+    fn sample4<C: Counters>(
+        tex: &Texture,
+        sampler: &Sampler,
+        s: [f32; 4],
+        t: [f32; 4],
+        mask: u8,
+        counters: &mut C,
+    ) -> [Vec4; 4] {
+        let Some(bytes) = tex.base().bytes().filter(|_| fast_path(tex, sampler)) else {
+            return nearest4(tex.base(), 0, sampler, s.into(), t.into(), mask, counters);
+        };
         let (ax, ay) = (tex.axis_s(), tex.axis_t());
         let x = wrap4(ax, sampler.wrap_s, floor4(Vec4::from(s) * ax.size_f32()));
         let y = wrap4(ay, sampler.wrap_t, floor4(Vec4::from(t) * ay.size_f32()));
-        for_live_lanes(mask, |i| texel_to_vec4(tex.fetch(x[i], y[i])))
+        for_live_lanes(mask, |i| {
+            counters.texel(0, x[i], y[i]);
+            texel_to_vec4(Level::fetch_bytes(bytes, ax.size(), x[i], y[i]))
+        })
     }
 }
 

@@ -1,0 +1,225 @@
+//! Nearest and bilinear taps on any level, format and wrap mode, four lanes at once:
+//! the building block of the mipmapped and anisotropic filters.
+//!
+//! UNORM8 levels blend integer weights with the raw bytes (every product and partial
+//! sum below `2^24`, exact in `f32`, one final division), as the level-0 kernels do, so
+//! a bilinear tap here is bit-identical to [`BilinearKernel`](crate::BilinearKernel).
+//! sRGB and float levels blend decoded linear values in lerp form
+//! (`a + alpha (b - a)`), which returns a constant exactly.
+
+use glam::Vec4;
+
+use crate::address::BORDER;
+use crate::counters::Counters;
+use crate::filter::bilinear::taps4;
+use crate::format::Format;
+use crate::lanes::{floor4, for_live_lanes, wrap4};
+use crate::level::{Level, Texels};
+use crate::sampler::Sampler;
+use crate::texture::Texture;
+use crate::unorm::{texel_to_vec4_raw, UNORM8_SCALE};
+
+/// Whether the level-0 kernels' byte fast path applies: UNORM8 data and wrap modes
+/// that never read the border.
+#[inline]
+#[must_use]
+pub(crate) fn fast_path(tex: &Texture, sampler: &Sampler) -> bool {
+    tex.format() == Format::Rgba8Unorm && !sampler.uses_border()
+}
+
+/// Texel `(x, y)` of `lvl` (level index `li`) as linear RGBA, or the border colour when
+/// either index is [`BORDER`]; counted.
+#[inline]
+fn fetch_linear<C: Counters>(
+    lvl: &Level,
+    li: u32,
+    x: u32,
+    y: u32,
+    border: Vec4,
+    c: &mut C,
+) -> Vec4 {
+    if x == BORDER || y == BORDER {
+        c.border(1);
+        border
+    } else {
+        c.texel(li, x, y);
+        lvl.texel_linear(x, y)
+    }
+}
+
+/// Nearest taps of four lanes at normalized `(s, t)` on level `lvl` (index `li`).
+#[inline]
+pub(crate) fn nearest4<C: Counters>(
+    lvl: &Level,
+    li: u32,
+    sampler: &Sampler,
+    s: Vec4,
+    t: Vec4,
+    mask: u8,
+    c: &mut C,
+) -> [Vec4; 4] {
+    let (ax, ay) = (lvl.axis_s(), lvl.axis_t());
+    let x = wrap4(ax, sampler.wrap_s, floor4(s * ax.size_f32()));
+    let y = wrap4(ay, sampler.wrap_t, floor4(t * ay.size_f32()));
+    let border = Vec4::from(sampler.border.rgba());
+    for_live_lanes(mask, |i| fetch_linear(lvl, li, x[i], y[i], border, c))
+}
+
+/// Bilinear taps of four lanes at normalized `(s, t)` on level `lvl` (index `li`).
+#[inline]
+pub(crate) fn linear4<C: Counters>(
+    lvl: &Level,
+    li: u32,
+    sampler: &Sampler,
+    s: Vec4,
+    t: Vec4,
+    mask: u8,
+    c: &mut C,
+) -> [Vec4; 4] {
+    let bits = u32::from(sampler.effective_sub_texel_bits());
+    let (ax, ay) = (lvl.axis_s(), lvl.axis_t());
+    let (x0, x1, a) = taps4(ax, sampler.wrap_s, s, bits);
+    let (y0, y1, b) = taps4(ay, sampler.wrap_t, t, bits);
+    let border = Vec4::from(sampler.border.rgba());
+    let one = (1u32 << bits) as f32;
+    match (lvl.texels(), lvl.format()) {
+        (Texels::Bytes(bytes), Format::Rgba8Unorm) => {
+            let w = ax.size();
+            let raw_border = border * UNORM8_SCALE;
+            let mut fetch = |x: u32, y: u32| {
+                if x == BORDER || y == BORDER {
+                    c.border(1);
+                    raw_border
+                } else {
+                    c.texel(li, x, y);
+                    texel_to_vec4_raw(Level::fetch_bytes(bytes, w, x, y))
+                }
+            };
+            let scale = UNORM8_SCALE * one * one;
+            for_live_lanes(mask, |i| {
+                let (a1, b1) = (a[i], b[i]);
+                let (a0, b0) = (one - a1, one - b1);
+                let row0 = fetch(x0[i], y0[i]) * a0 + fetch(x1[i], y0[i]) * a1;
+                let row1 = fetch(x0[i], y1[i]) * a0 + fetch(x1[i], y1[i]) * a1;
+                (row0 * b0 + row1 * b1) / scale
+            })
+        }
+        _ => {
+            let inv = 1.0 / one;
+            for_live_lanes(mask, |i| {
+                let (fa, fb) = (a[i] * inv, b[i] * inv);
+                let t00 = fetch_linear(lvl, li, x0[i], y0[i], border, c);
+                let t10 = fetch_linear(lvl, li, x1[i], y0[i], border, c);
+                let t01 = fetch_linear(lvl, li, x0[i], y1[i], border, c);
+                let t11 = fetch_linear(lvl, li, x1[i], y1[i], border, c);
+                let row0 = t00 + (t10 - t00) * fa;
+                let row1 = t01 + (t11 - t01) * fa;
+                row0 + (row1 - row0) * fb
+            })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::counters::FetchCounters;
+    use crate::filter::{BilinearKernel, Kernel, NearestKernel};
+    use crate::sampler::Wrap;
+
+    fn tex() -> Texture {
+        Texture::from_fn(8, 4, |x, y| {
+            [(x * 30) as u8, (y * 60) as u8, (x ^ y) as u8 * 9, 255]
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn unorm_taps_match_the_level0_kernels_bit_for_bit() {
+        let tex = tex();
+        let s = Vec4::new(0.01, 0.33, 0.77, -1.3);
+        let t = Vec4::new(0.9, 0.12, 0.5, 2.7);
+        for wrap in [Wrap::Repeat, Wrap::ClampToEdge] {
+            let smp = Sampler::bilinear(wrap);
+            let mut c = FetchCounters::default();
+            let a = linear4(tex.base(), 0, &smp, s, t, 0b1111, &mut c);
+            let b = BilinearKernel::sample4(
+                &tex,
+                &smp,
+                s.into(),
+                t.into(),
+                0b1111,
+                &mut crate::NoCounters,
+            );
+            assert_eq!(a, b);
+            assert_eq!(c.texel_fetches, 16);
+            let smp = Sampler::nearest(wrap);
+            let a = nearest4(tex.base(), 0, &smp, s, t, 0b1011, &mut c);
+            let b = NearestKernel::sample4(
+                &tex,
+                &smp,
+                s.into(),
+                t.into(),
+                0b1011,
+                &mut crate::NoCounters,
+            );
+            assert_eq!(a, b);
+            assert_eq!(c.texel_fetches, 19);
+        }
+    }
+
+    #[test]
+    fn border_texels_read_the_border_colour_and_are_not_fetches() {
+        let tex = Texture::from_fn(4, 4, |_, _| [200, 100, 50, 255]).unwrap();
+        let smp = Sampler {
+            border: crate::sampler::BorderColor::OpaqueWhite,
+            ..Sampler::bilinear(Wrap::ClampToBorder)
+        };
+        let mut c = FetchCounters::default();
+        // s = 0: halfway between the border (texel -1) and texel 0.
+        let r = linear4(
+            tex.base(),
+            0,
+            &smp,
+            Vec4::splat(0.0),
+            Vec4::splat(0.625),
+            0b0001,
+            &mut c,
+        );
+        let want = (Vec4::new(200.0, 100.0, 50.0, 255.0) + Vec4::splat(255.0)) / 510.0;
+        assert!((r[0] - want).abs().max_element() < 1e-6, "{:?}", r[0]);
+        assert_eq!((c.texel_fetches, c.border_texels), (2, 2));
+        // Nearest far outside: the border.
+        let smp = Sampler {
+            border: crate::sampler::BorderColor::OpaqueBlack,
+            ..Sampler::nearest(Wrap::ClampToBorder)
+        };
+        let r = nearest4(
+            tex.base(),
+            0,
+            &smp,
+            Vec4::splat(-3.0),
+            Vec4::splat(0.5),
+            0b0001,
+            &mut c,
+        );
+        assert_eq!(r[0], Vec4::new(0.0, 0.0, 0.0, 1.0));
+    }
+
+    #[test]
+    fn srgb_and_float_levels_decode_and_keep_constants() {
+        let bytes = vec![128u8; 4 * 4 * 4];
+        let srgb = Texture::from_rgba8_as(4, 4, bytes, Format::Rgba8Srgb).unwrap();
+        let lin = crate::format::srgb_decode_table()[128];
+        let smp = Sampler::bilinear(Wrap::Repeat);
+        let s = Vec4::new(0.1, 0.37, 0.5, 0.93);
+        let r = linear4(srgb.base(), 0, &smp, s, s, 0b1111, &mut crate::NoCounters);
+        for v in r {
+            assert_eq!(v.truncate(), glam::Vec3::splat(lin));
+            assert_eq!(v.w, 128.0 / 255.0);
+        }
+        let f = Texture::from_rgba32f(3, 5, vec![0.3; 3 * 5 * 4]).unwrap();
+        let r = linear4(f.base(), 0, &smp, s, s, 0b1111, &mut crate::NoCounters);
+        assert_eq!(r, [Vec4::splat(0.3); 4]);
+    }
+}
