@@ -46,6 +46,7 @@
 //! ```
 
 pub mod address;
+pub mod cache;
 pub mod counters;
 pub mod filter;
 pub mod lanes;
