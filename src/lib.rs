@@ -9,7 +9,11 @@
 //! ```
 
 pub mod bench;
+pub mod canvas;
+pub mod colormap;
 pub mod compare;
+pub mod font;
+pub mod heatmap;
 pub mod output;
 pub mod render;
 pub mod report;

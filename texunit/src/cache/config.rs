@@ -190,11 +190,7 @@ impl CacheConfig {
     /// As [`new`](Self::new); in particular `size / line` must be at most
     /// [`MAX_WAYS`].
     pub fn fully_associative(size_bytes: u32, line_bytes: u32) -> Result<Self, CacheConfigError> {
-        let ways = if line_bytes == 0 {
-            0
-        } else {
-            size_bytes / line_bytes
-        };
+        let ways = size_bytes.checked_div(line_bytes).unwrap_or(0);
         Self::new(size_bytes, line_bytes, ways.max(1))
     }
 
