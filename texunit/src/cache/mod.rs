@@ -41,9 +41,21 @@
 //! # Measured
 //!
 //! The test `blocked_and_morton_layouts_and_tile_order_miss_less` (module
-//! `trace`) replays a minified, rotated bilinear footprint in the rasterizer's
-//! tile order and in scanline order; run it with `--nocapture` to see the miss
-//! counts per layout and order.
+//! `trace`, run it with `--nocapture` for the table) replays a 512x512-pixel
+//! screen sampling a 1024x1024 RGBA8 texture bilinearly at 2 texels per pixel,
+//! rotated 30°, through the default `16K,64,4` cache (1,048,576 texel
+//! accesses; about 57,000 distinct lines, the compulsory misses):
+//!
+//! | misses            | linear  | blocked | morton  |
+//! |-------------------|---------|---------|---------|
+//! | tile order        | 203,711 |  67,820 |  74,698 |
+//! | scanline order    | 186,385 | 130,810 | 130,810 |
+//! | tiles, cold cache | 203,769 |  69,620 |  74,698 |
+//!
+//! Blocked or Morton layouts in tile order miss 3x less than linear; tile
+//! order halves the misses of the 2-D layouts but not of the linear one; a
+//! cache emptied at each 64x64 tile (for thread-count-invariant numbers) costs
+//! under 3 % more misses.
 
 pub mod config;
 pub mod layout;

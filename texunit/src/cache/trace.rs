@@ -20,7 +20,13 @@ enum Order {
     Tiled,
     /// Rows of 2x2 quads across the whole screen.
     Scanline,
+    /// [`Order::Tiled`] with the cache emptied at every tile start: what a
+    /// thread-count-invariant model (one cold cache per tile) would measure.
+    TiledCold,
 }
+
+/// Quads per 64x64 tile.
+const QUADS_PER_TILE: usize = 32 * 32;
 
 /// Top-left pixels of every quad, in `order`.
 fn quads(order: Order) -> Vec<(u32, u32)> {
@@ -33,7 +39,7 @@ fn quads(order: Order) -> Vec<(u32, u32)> {
                 }
             }
         }
-        Order::Tiled => {
+        Order::Tiled | Order::TiledCold => {
             // Nested blocks of side 64, 16, 4, 2: each level row-major.
             let mut stack = vec![];
             for ty in (0..SCREEN).step_by(64) {
@@ -66,7 +72,10 @@ fn run(layout: Layout, order: Order, config: CacheConfig) -> CacheStats {
     let mut cache = TexelCache::with_line_tracking(config, mem.end());
     let (s, c) = 30f64.to_radians().sin_cos();
     let wrap = |i: i64| u32::try_from(i.rem_euclid(i64::from(TEX))).unwrap();
-    for (qx, qy) in quads(order) {
+    for (k, (qx, qy)) in quads(order).into_iter().enumerate() {
+        if order == Order::TiledCold && k % QUADS_PER_TILE == 0 {
+            cache.invalidate();
+        }
         for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
             let px = f64::from(qx + dx) + 0.5;
             let py = f64::from(qy + dy) + 0.5;
@@ -108,7 +117,7 @@ fn tiled_quad_order_is_the_rasterizers() {
 fn blocked_and_morton_layouts_and_tile_order_miss_less() {
     let config = CacheConfig::default();
     let mut table = Vec::new();
-    for order in [Order::Tiled, Order::Scanline] {
+    for order in [Order::Tiled, Order::Scanline, Order::TiledCold] {
         for layout in Layout::ALL {
             let s = run(layout, order, config);
             assert_eq!(s.accesses, u64::from(SCREEN * SCREEN) * 4);
@@ -140,10 +149,11 @@ fn blocked_and_morton_layouts_and_tile_order_miss_less() {
         );
     }
     // Tile order needs a layout with 2-D lines to pay off: it cuts the misses
-    // of blocked and Morton layouts by 40-50 % (asserted: by over a third). A linear layout's lines are 16x1-texel
-    // strips that a screen row runs along (at 30°); the small blocks of tile
-    // order cut them into shorter runs, so here linear gains nothing from tile
-    // order (it misses slightly more) and blocked + tiled is the pairing that wins.
+    // of blocked and Morton layouts by 40-50 % (asserted: by over a third).
+    // A linear layout's lines are 16x1-texel strips that a screen row runs
+    // along (at 30°); the small blocks of tile order cut them into shorter
+    // runs, so here linear gains nothing from tile order (it misses slightly
+    // more) and blocked + tiled is the pairing that wins.
     for layout in [Layout::Blocked, Layout::Morton] {
         assert!(
             3 * m(Order::Tiled, layout) < 2 * m(Order::Scanline, layout),
@@ -151,4 +161,13 @@ fn blocked_and_morton_layouts_and_tile_order_miss_less() {
         );
     }
     assert!(3 * m(Order::Tiled, Layout::Blocked) < m(Order::Tiled, Layout::Linear));
+    // An emptied cache holds a subset of what a warm LRU cache holds, so cold
+    // tiles can only miss more; by little, as tiles share few lines.
+    for layout in Layout::ALL {
+        let (warm, cold) = (m(Order::Tiled, layout), m(Order::TiledCold, layout));
+        assert!(
+            warm <= cold && cold < warm + warm / 4,
+            "{layout}: {warm} {cold}"
+        );
+    }
 }
