@@ -1,5 +1,5 @@
 //! A small RGBA8 raster canvas: filled rectangles, antialiased lines and
-//! points, and text in the built-in [`font`](crate::font). Used for heatmap
+//! points, and text in the built-in [`font`]. Used for heatmap
 //! legends now and plots later; independent of any installed font.
 //!
 //! Coordinates are pixels, `(0, 0)` the top-left corner; pixel `(x, y)` covers

@@ -248,15 +248,20 @@ pub fn heatmap(
     )?;
 
     // The values.
-    let mut img = RgbaImage::new(width, height);
-    for (p, &v) in img.pixels_mut().zip(values) {
-        *p = match range.and_then(|r| normalise(v, r, scale)) {
+    let w = usize::try_from(width).unwrap_or(usize::MAX);
+    for (i, &v) in values.iter().enumerate() {
+        let c = match range.and_then(|r| normalise(v, r, scale)) {
             Some(t) => colormap(t),
             None if v.is_finite() => colormap(0.0), // log2 with no positive value
             None => NO_VALUE,
         };
+        let (x, y) = (i % w, i / w);
+        canvas.set(
+            i64::try_from(x).unwrap_or(-1),
+            i64::try_from(y).unwrap_or(-1),
+            c,
+        );
     }
-    canvas.blit(0, 0, &img);
 
     // Title.
     let mut y = i64::from(height + legend.pad);
