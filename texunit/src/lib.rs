@@ -43,6 +43,7 @@
 //! ```
 
 pub mod address;
+pub mod cache;
 pub mod counters;
 pub mod filter;
 pub mod format;
