@@ -17,3 +17,4 @@ pub mod heatmap;
 pub mod output;
 pub mod render;
 pub mod report;
+pub mod shade;

@@ -7,9 +7,12 @@ use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use rasterizer::CullMode;
 use texrast::bench::bench_one;
+use texrast::heatmap::{heatmap, Scale};
 use texrast::output::{write_atomic, write_png};
 use texrast::render::{render_scene, FilterChoice, RenderOptions};
 use texrast::report::Stats;
+use texrast::shade::HeatKind;
+use texunit::cache::{CacheConfig, Layout};
 use texunit::{LodFormula, MipFilter, Wrap};
 
 /// texrast: render textured meshes on the CPU through an emulated GPU texture unit.
@@ -79,6 +82,13 @@ struct RenderArgs {
     /// Output PNG.
     #[arg(long, default_value = "texrast.png")]
     out: PathBuf,
+    /// Write a false-colour heatmap of this per-pixel quantity (with a legend) to
+    /// --heatmap-out; turns the counters and the cache model on.
+    #[arg(long, value_enum)]
+    heatmap: Option<HeatKind>,
+    /// Where --heatmap writes its PNG.
+    #[arg(long, default_value = "heatmap.png")]
+    heatmap_out: PathBuf,
     /// Also write the frame's statistics as JSON (turns the texture counters on).
     #[arg(long)]
     stats: Option<PathBuf>,
@@ -103,6 +113,14 @@ struct TexArgs {
     /// Mip downsampling filter (box = Mesa's glGenerateMipmap for 8-bit data).
     #[arg(long, value_enum, default_value_t = MipArg::Box)]
     mip_filter: MipArg,
+    /// Run the texel-cache model: SIZE,LINE,WAYS (e.g. 16K,64,4; WAYS `full` or 0 =
+    /// fully associative). One cache per 64x64 tile, cold at the tile's start.
+    #[arg(long, value_name = "SIZE,LINE,WAYS")]
+    cache: Option<CacheConfig>,
+    /// Texel layout in memory for the cache model: linear (row-major), blocked (4x4
+    /// texel blocks) or morton (Z-order).
+    #[arg(long, default_value = "blocked")]
+    layout: Layout,
 }
 
 impl TexArgs {
@@ -121,6 +139,8 @@ impl TexArgs {
             WrapArg::ClampToBorder => Wrap::ClampToBorder,
             WrapArg::MirrorClampToEdge => Wrap::MirrorClampToEdge,
         });
+        opts.cache = self.cache;
+        opts.layout = self.layout;
         opts.mip_filter = match self.mip_filter {
             MipArg::Box => None,
             MipArg::Mitchell => Some(MipFilter::mitchell()),
@@ -247,7 +267,23 @@ fn render(a: &RenderArgs) -> Result<()> {
         ..RenderOptions::default()
     };
     a.tex.apply(&mut opts);
+    opts.heatmap = a.heatmap;
     let r = pool.install(|| render_scene(&scene, &opts))?;
+    if let (Some(kind), Some(values)) = (a.heatmap, &r.heat) {
+        let scale = match kind {
+            HeatKind::Lod | HeatKind::Misses => Scale::Linear,
+            HeatKind::Aniso | HeatKind::Fetches => Scale::Log2,
+        };
+        let img = heatmap(
+            values,
+            r.image.width(),
+            r.image.height(),
+            scale,
+            kind.title(),
+        )
+        .context("cannot draw the heatmap")?;
+        write_png(&a.heatmap_out, img.width(), img.height(), img.as_raw())?;
+    }
     write_png(
         &a.out,
         r.image.width(),

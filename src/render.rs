@@ -1,19 +1,18 @@
 //! The join between the rasterizer and the texture unit: one frame of a scene.
 
-use std::marker::PhantomData;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use glam::Vec4;
-use rasterizer::{
-    ClipVertex, CullMode, Draw, FrameStats, Quad, QuadShader, RenderSettings, Target,
-};
+use rasterizer::{ClipVertex, CullMode, Draw, FrameStats, RenderSettings, Target};
 use scenes::Scene;
+use texunit::cache::{mip_chain, AddressSpace, CacheConfig, CacheStats, Layout, TexelMemory};
 use texunit::{
-    AnisoKernel, AnisoMethod, BilinearKernel, Counters, EwaKernel, FelineKernel, FetchCounters,
-    LodFormula, MipFilter, MipmapKernel, NearestKernel, NoCounters, Pipeline, QuadCoords,
-    QuadKernel, Sampler, Texture, Wrap,
+    AnisoKernel, AnisoMethod, BilinearKernel, EwaKernel, FelineKernel, FetchCounters, LodFormula,
+    MipFilter, MipmapKernel, NearestKernel, NoCounters, Pipeline, QuadKernel, Sampler, Texture,
+    Wrap,
 };
+
+use crate::shade::{CacheLocal, HeatKind, HeatLocal, Local, ShaderCtx, TexShader};
 
 /// Texture filters the renderer offers (each a sampler preset; the other sampler
 /// options refine it).
@@ -85,6 +84,13 @@ pub struct RenderOptions {
     pub mip_filter: Option<MipFilter>,
     /// Count texture lookups and texel fetches (off: the counters are compiled out).
     pub counters: bool,
+    /// Run the texel-cache model with this geometry (implies `counters`).
+    pub cache: Option<CacheConfig>,
+    /// Texel layout in memory for the cache model.
+    pub layout: Layout,
+    /// Record per-pixel values for a heatmap (implies `counters` and the cache model,
+    /// with the default geometry unless `cache` is set).
+    pub heatmap: Option<HeatKind>,
     /// Face culling.
     pub cull: CullMode,
 }
@@ -99,6 +105,9 @@ impl Default for RenderOptions {
             wrap: None,
             mip_filter: None,
             counters: false,
+            cache: None,
+            layout: Layout::Blocked,
+            heatmap: None,
             cull: CullMode::Back,
         }
     }
@@ -115,6 +124,10 @@ pub struct Rendered {
     pub texture: FetchCounters,
     /// Mip levels built so far over the scene's textures (level 0 included).
     pub levels_built: u32,
+    /// The cache model's statistics, when it ran.
+    pub cache: Option<CacheStats>,
+    /// Heatmap values per pixel (row-major, NaN where nothing was shaded), when asked.
+    pub heat: Option<Vec<f32>>,
     /// Wall time of the frame: transform, clip, setup, binning, rasterization and
     /// shading. Excludes scene loading and image encoding.
     pub time: Duration,
@@ -126,6 +139,9 @@ pub enum RenderError {
     /// The rasterizer rejected the input.
     #[error(transparent)]
     Frame(#[from] rasterizer::FrameError),
+    /// A texture does not fit the cache model's address space.
+    #[error(transparent)]
+    Memory(#[from] texunit::cache::MemoryError),
     /// A mesh names a material the scene does not have.
     #[error("mesh {mesh:?} uses material {material}, but the scene has {count}")]
     Material {
@@ -136,55 +152,6 @@ pub enum RenderError {
         /// Materials in the scene.
         count: usize,
     },
-}
-
-/// The quad shader of a textured mesh: the sampled texel is the colour (no lighting),
-/// like the peer scenes' fragment shader `texture(u_tex, v_uv)`.
-struct TexShader<'a, K, C> {
-    texture: &'a Texture,
-    sampler: Sampler,
-    kernel: PhantomData<fn() -> (K, C)>,
-}
-
-impl<K: QuadKernel, C: Counters + Local> QuadShader<2> for TexShader<'_, K, C> {
-    type Local = C;
-
-    #[inline]
-    fn shade(&self, quad: &Quad<2>, local: &mut C) -> [Vec4; 4] {
-        let coords = QuadCoords {
-            s: quad.attrs[0],
-            t: quad.attrs[1],
-        };
-        texunit::sample_quad_with::<K, C>(self.texture, &self.sampler, &coords, quad.mask, local)
-    }
-
-    fn merge(total: &mut C, part: C) {
-        total.merge_from(&part);
-    }
-}
-
-/// Per-tile counter state: default-constructible and mergeable.
-pub trait Local: Default + Send {
-    /// Adds `other` into `self`.
-    fn merge_from(&mut self, other: &Self);
-    /// The counts as [`FetchCounters`] (zero when nothing was counted).
-    fn fetch_counters(&self) -> FetchCounters;
-}
-
-impl Local for NoCounters {
-    fn merge_from(&mut self, _other: &Self) {}
-    fn fetch_counters(&self) -> FetchCounters {
-        FetchCounters::default()
-    }
-}
-
-impl Local for FetchCounters {
-    fn merge_from(&mut self, other: &Self) {
-        self.merge(other);
-    }
-    fn fetch_counters(&self) -> FetchCounters {
-        *self
-    }
 }
 
 /// Renders one frame of `scene` on the current rayon pool.
@@ -226,13 +193,31 @@ pub fn render_scene(scene: &Scene, opts: &RenderOptions) -> Result<Rendered, Ren
         .map(Sampler::pipeline)
         .reduce(|a, b| if a == b { a } else { Pipeline::Mipmapped })
         .unwrap_or(Pipeline::Bilinear);
+    // Every texture gets its own range of one address space, its whole mip chain
+    // placed up front (levels have addresses before they are built).
+    let mut space = AddressSpace::new();
+    let memories = textures
+        .iter()
+        .map(|t| {
+            space.place(
+                &mip_chain(t.width(), t.height()),
+                t.format().bytes_per_texel(),
+                opts.layout,
+            )
+        })
+        .collect::<Result<Vec<TexelMemory>, _>>()?;
     let job = Job {
         scene,
         opts,
         textures: &textures,
         samplers: &samplers,
+        memories: &memories,
     };
-    let mut r = if opts.counters {
+    let mut r = if opts.heatmap.is_some() {
+        dispatch::<HeatLocal>(pipeline, &job)?
+    } else if opts.cache.is_some() {
+        dispatch::<CacheLocal>(pipeline, &job)?
+    } else if opts.counters {
         dispatch::<FetchCounters>(pipeline, &job)?
     } else {
         dispatch::<NoCounters>(pipeline, &job)?
@@ -247,12 +232,10 @@ struct Job<'a> {
     opts: &'a RenderOptions,
     textures: &'a [Arc<Texture>],
     samplers: &'a [Sampler],
+    memories: &'a [TexelMemory],
 }
 
-fn dispatch<C: Counters + Local>(
-    pipeline: Pipeline,
-    job: &Job<'_>,
-) -> Result<Rendered, RenderError> {
+fn dispatch<C: Local>(pipeline: Pipeline, job: &Job<'_>) -> Result<Rendered, RenderError> {
     match pipeline {
         Pipeline::Nearest => run::<NearestKernel, C>(job),
         Pipeline::Bilinear => run::<BilinearKernel, C>(job),
@@ -263,7 +246,7 @@ fn dispatch<C: Counters + Local>(
     }
 }
 
-fn run<K: QuadKernel, C: Counters + Local>(job: &Job<'_>) -> Result<Rendered, RenderError> {
+fn run<K: QuadKernel, C: Local>(job: &Job<'_>) -> Result<Rendered, RenderError> {
     let (scene, opts) = (job.scene, job.opts);
     let start = Instant::now();
     let mvp = scene.camera.view_proj_f32();
@@ -281,10 +264,15 @@ fn run<K: QuadKernel, C: Counters + Local>(job: &Job<'_>) -> Result<Rendered, Re
     let shaders: Vec<TexShader<'_, K, C>> = scene
         .meshes
         .iter()
-        .map(|m| TexShader {
-            texture: &job.textures[m.material],
-            sampler: job.samplers[m.material],
-            kernel: PhantomData,
+        .map(|m| {
+            TexShader::new(ShaderCtx {
+                texture: &job.textures[m.material],
+                sampler: job.samplers[m.material],
+                memory: &job.memories[m.material],
+                cache: opts.cache.unwrap_or_default(),
+                heat: opts.heatmap,
+                width: scene.width,
+            })
         })
         .collect();
     let draws: Vec<Draw<'_, TexShader<'_, K, C>, 2>> = scene
@@ -305,13 +293,22 @@ fn run<K: QuadKernel, C: Counters + Local>(job: &Job<'_>) -> Result<Rendered, Re
         clear_depth: 1.0,
         cull: opts.cull,
     };
-    let frame = rasterizer::render(&settings, &draws)?;
+    let mut frame = rasterizer::render(&settings, &draws)?;
     let time = start.elapsed();
+    let heat = opts.heatmap.map(|_| {
+        let mut v = vec![f32::NAN; scene.width as usize * scene.height as usize];
+        for (i, x) in frame.shader.take_heat() {
+            v[i as usize] = x;
+        }
+        v
+    });
     Ok(Rendered {
         image: frame.image,
         frame: frame.stats,
         texture: frame.shader.fetch_counters(),
         levels_built: 0,
+        cache: frame.shader.cache_stats(),
+        heat,
         time,
     })
 }

@@ -59,6 +59,14 @@ pub struct Stats {
     pub fetches_per_level: Vec<u64>,
     /// Mip levels built over the scene's textures (level 0 included).
     pub levels_built: u32,
+    /// Cache-model hits (0 when the model was off).
+    pub cache_hits: u64,
+    /// Cache-model misses (0 when the model was off).
+    pub cache_misses: u64,
+    /// Bytes read from memory by the cache model (misses × line size).
+    pub bytes_from_memory: u64,
+    /// Bytes from memory per covered pixel.
+    pub bytes_per_pixel: f64,
     /// Modelled texture-unit cycles: one per tap (a bilinear unit doing one footprint
     /// per clock, misses hidden by prefetching).
     pub tu_cycles: u64,
@@ -108,6 +116,13 @@ impl Stats {
                 r.texture.per_level[..n].to_vec()
             },
             levels_built: r.levels_built,
+            cache_hits: r.cache.map_or(0, |c| c.hits),
+            cache_misses: r.cache.map_or(0, |c| c.misses),
+            bytes_from_memory: r.cache.map_or(0, |c| c.bytes_from_memory),
+            bytes_per_pixel: match (r.cache, f.pixels_covered) {
+                (Some(c), n) if n > 0 => c.bytes_from_memory as f64 / n as f64,
+                _ => 0.0,
+            },
             tu_cycles: r.texture.taps,
         }
     }

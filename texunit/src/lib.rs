@@ -67,7 +67,10 @@ pub use kernel::Kernel1d;
 pub use level::Level;
 pub use lod::Jacobian;
 pub use mip::MipFilter;
-pub use quad::{sample_grad, sample_lod, sample_quad, sample_quad_with, QuadCoords};
+pub use quad::{
+    quad_footprint, sample_grad, sample_lod, sample_quad, sample_quad_with, FootprintInfo,
+    QuadCoords,
+};
 pub use sampler::{
     AnisoMethod, BorderColor, Filter, LodFormula, MipmapMode, Pipeline, Sampler, Wrap,
 };

@@ -178,3 +178,51 @@ pub fn sample_lod<C: Counters>(
     let fp = Footprint::Lod(lod);
     dispatch!(sampler.pipeline(), K => K::sample4(tex, sampler, Vec4::splat(s), Vec4::splat(t), &fp, 1, counters)[0])
 }
+
+/// What the texture unit decides for one quad's footprint (for heatmaps and studies).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FootprintInfo {
+    /// The final LOD `lambda` (bias and clamps applied) the pipeline samples at.
+    pub lambda: f32,
+    /// The footprint ellipse's eccentricity `major / minor` (1 when circular; `inf`
+    /// for a degenerate footprint).
+    pub eccentricity: f32,
+    /// Isotropic probes per lookup the pipeline takes (1 for the isotropic pipelines;
+    /// for EWA, 1: its texels are counted as taps).
+    pub probes: u32,
+}
+
+/// The footprint decisions of `sampler`'s pipeline for quad `q` (implicit LOD).
+#[must_use]
+pub fn quad_footprint(tex: &Texture, sampler: &Sampler, q: &QuadCoords) -> FootprintInfo {
+    use crate::lod::{anisotropy, final_lod};
+    let j = quad_jacobian(tex, sampler, q);
+    let e = j.ellipse();
+    let eccentricity = if e.minor > 0.0 {
+        e.major / e.minor
+    } else if e.major > 0.0 {
+        f32::INFINITY
+    } else {
+        1.0
+    };
+    let max_aniso = sampler.effective_max_anisotropy();
+    let (lambda_base, probes) = match sampler.pipeline() {
+        Pipeline::Nearest | Pipeline::Bilinear | Pipeline::Mipmapped => {
+            (j.rho(sampler.lod_formula).log2(), 1)
+        }
+        Pipeline::Aniso => {
+            let a = anisotropy(&j, sampler.lod_formula, max_aniso);
+            (a.lambda_base, a.probes)
+        }
+        Pipeline::Feline => {
+            let p = crate::filter::feline_plan(&j, max_aniso);
+            (p.lambda_base, p.probes)
+        }
+        Pipeline::Ewa => (crate::filter::ewa_plan(&j, max_aniso).lambda_base, 1),
+    };
+    FootprintInfo {
+        lambda: final_lod(lambda_base, sampler),
+        eccentricity,
+        probes,
+    }
+}
