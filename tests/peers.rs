@@ -140,3 +140,85 @@ fn sphere_nearest_agrees_with_llvmpipe() {
         }
     });
 }
+
+/// Renders `scene` with `filter` (LOD formula `length`, the closest to llvmpipe's) and
+/// returns the share of pixels differing from the peer image by more than 8 levels.
+fn filtered_over_8(scene: &str, filter: FilterChoice, peer_file: &str) -> (f64, Rendered) {
+    let s = scenes::builtin(scene, WIDTH, HEIGHT).expect("built-in scene");
+    let opts = RenderOptions {
+        filter,
+        counters: true,
+        lod: texunit::LodFormula::Length,
+        ..RenderOptions::default()
+    };
+    let r = render_scene(&s, &opts).expect("render");
+    let peer = peer_image(peer_file);
+    let cmp = compare_rgba8(&r.image.as_bytes(), peer.as_raw(), WIDTH).expect("same size");
+    println!(
+        "{scene} {} vs llvmpipe: {:.4} % identical, {:.4} % differ by more than 8 levels, \
+         max difference {}; {:.3} fetches per lookup, {} levels built",
+        filter.name(),
+        cmp.identical_pct(),
+        cmp.over_8_pct(),
+        cmp.max_diff,
+        r.texture.fetches_per_lookup().unwrap_or(0.0),
+        r.levels_built,
+    );
+    (cmp.over_8_pct(), r)
+}
+
+#[test]
+fn bilinear_and_trilinear_agree_with_llvmpipe_at_least_as_well_as_lavapipe() {
+    // lavapipe vs llvmpipe, pixels off by more than 8 levels (measured from the peer
+    // images): plane bilinear 1.4749 %, trilinear 0.0012 %; mesh bilinear 0.0001 %,
+    // trilinear 0.0000 % (we allow 0.001 %, about 20 pixels, on the mesh's trilinear:
+    // texrast has 4 pixels 9..11 levels off where the LOD is within a rounding of a
+    // level boundary).
+    for (scene, peer, filter, bound) in [
+        (
+            "plane",
+            "llvmpipe_plane_bilinear.png",
+            FilterChoice::Bilinear,
+            1.4749,
+        ),
+        (
+            "plane",
+            "llvmpipe_plane_trilinear.png",
+            FilterChoice::Trilinear,
+            0.0012,
+        ),
+        (
+            "sphere",
+            "llvmpipe_mesh_bilinear.png",
+            FilterChoice::Bilinear,
+            0.0001,
+        ),
+        (
+            "sphere",
+            "llvmpipe_mesh_trilinear.png",
+            FilterChoice::Trilinear,
+            0.001,
+        ),
+    ] {
+        let (over, r) = filtered_over_8(scene, filter, peer);
+        assert!(
+            over <= bound,
+            "{scene} {}: {over:.4} % of pixels differ by more than 8 levels, bound {bound} %",
+            filter.name()
+        );
+        let per = r.texture.fetches_per_lookup().expect("lookups");
+        match filter {
+            FilterChoice::Bilinear => {
+                assert_eq!(r.texture.texel_fetches, 4 * r.texture.lookups);
+                assert_eq!(r.levels_built, 1, "bilinear builds no mip level");
+            }
+            _ => {
+                assert!(
+                    (4.0..=8.0).contains(&per),
+                    "trilinear fetches per lookup {per}"
+                );
+                assert_eq!(r.levels_built, 11, "the 1024² checker has 11 levels");
+            }
+        }
+    }
+}

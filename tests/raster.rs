@@ -1576,3 +1576,118 @@ fn helper_lanes_past_the_image_edge() {
     assert!(hc.iter().all(|&n| n <= 1));
     assert_eq!(hc[(w * h - 1) as usize], 1);
 }
+
+// ---------------------------------------------------------------------------------------
+// The texture unit inside a frame: cache model, heatmaps, counters on and off.
+// ---------------------------------------------------------------------------------------
+
+fn render_on(threads: usize, scene: &scenes::Scene, opts: &RenderOptions) -> Rendered {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("pool")
+        .install(|| render_scene(scene, opts).expect("render"))
+}
+
+#[test]
+fn blocked_and_morton_layouts_miss_less_than_linear_in_tile_order() {
+    let scene = scenes::builtin("plane", 960, 540).expect("plane");
+    let mut misses = Vec::new();
+    for layout in [
+        texunit::cache::Layout::Linear,
+        texunit::cache::Layout::Blocked,
+        texunit::cache::Layout::Morton,
+    ] {
+        let opts = RenderOptions {
+            filter: FilterChoice::Trilinear,
+            cache: Some(texunit::cache::CacheConfig::default()),
+            layout,
+            ..RenderOptions::default()
+        };
+        let r = render_on(2, &scene, &opts);
+        let c = r.cache.expect("cache stats");
+        // Every texel fetch is one cache access.
+        assert_eq!(c.accesses, r.texture.texel_fetches);
+        assert_eq!(c.hits + c.misses, c.accesses);
+        assert_eq!(c.bytes_from_memory, c.misses * 64);
+        println!("{layout:?}: {} misses of {} accesses", c.misses, c.accesses);
+        misses.push(c.misses);
+    }
+    // Measured: linear ~3x the misses of blocked and Morton.
+    assert!(
+        misses[1] * 2 < misses[0],
+        "blocked {} vs linear {}",
+        misses[1],
+        misses[0]
+    );
+    assert!(
+        misses[2] * 2 < misses[0],
+        "morton {} vs linear {}",
+        misses[2],
+        misses[0]
+    );
+}
+
+#[test]
+fn cache_stats_and_heatmaps_do_not_depend_on_the_thread_count_or_change_the_image() {
+    let scene = scenes::builtin("sphere", 640, 360).expect("sphere");
+    let plain = RenderOptions {
+        filter: FilterChoice::Feline,
+        ..RenderOptions::default()
+    };
+    let reference = render_on(1, &scene, &plain);
+    for heat in [
+        texrast::shade::HeatKind::Fetches,
+        texrast::shade::HeatKind::Misses,
+        texrast::shade::HeatKind::Lod,
+    ] {
+        let opts = RenderOptions {
+            heatmap: Some(heat),
+            ..plain
+        };
+        let a = render_on(1, &scene, &opts);
+        let b = render_on(3, &scene, &opts);
+        assert_eq!(
+            a.image.pixels(),
+            reference.image.pixels(),
+            "{heat:?} changed the image"
+        );
+        assert_eq!(a.image.pixels(), b.image.pixels());
+        assert_eq!(a.cache, b.cache);
+        assert_eq!(a.texture, b.texture);
+        let (ha, hb) = (a.heat.expect("heat"), b.heat.expect("heat"));
+        assert!(ha.iter().zip(&hb).all(|(x, y)| x.to_bits() == y.to_bits()));
+        // Covered pixels have a value, the clear colour has none.
+        let valued = ha.iter().filter(|v| !v.is_nan()).count() as u64;
+        assert_eq!(valued, a.frame.pixels_written);
+        match heat {
+            texrast::shade::HeatKind::Fetches => {
+                let sum: f64 = ha
+                    .iter()
+                    .filter(|v| !v.is_nan())
+                    .map(|&v| f64::from(v))
+                    .sum();
+                assert_eq!(sum as u64, a.texture.texel_fetches);
+            }
+            texrast::shade::HeatKind::Misses => {
+                let sum: f64 = ha
+                    .iter()
+                    .filter(|v| !v.is_nan())
+                    .map(|&v| f64::from(v))
+                    .sum();
+                assert_eq!(sum as u64, a.cache.expect("cache").misses);
+            }
+            _ => {}
+        }
+    }
+    // Counting on or off never changes the image.
+    let counted = render_on(
+        2,
+        &scene,
+        &RenderOptions {
+            counters: true,
+            ..plain
+        },
+    );
+    assert_eq!(counted.image.pixels(), reference.image.pixels());
+}
