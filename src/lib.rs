@@ -9,11 +9,16 @@
 //! ```
 
 pub mod bench;
+pub mod canvas;
+pub mod colormap;
 pub mod compare;
 pub mod exit;
+pub mod font;
+pub mod heatmap;
 pub mod info;
 pub mod output;
 pub mod progress;
 pub mod render;
 pub mod report;
 pub mod scene_load;
+pub mod shade;

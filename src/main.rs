@@ -10,10 +10,16 @@ use rasterizer::CullMode;
 use scenes::SizeOverride;
 use texrast::bench::bench_one;
 use texrast::exit::RenderFailure;
+use texrast::heatmap::{heatmap, Scale};
 use texrast::output::{check_destination, write_atomic, write_png};
 use texrast::render::{render_scene, FilterChoice, RenderOptions};
 use texrast::report::Stats;
-use texrast::scene_load::{cull_mode, filter_choice, load_scene, scene_filter, unapplied_settings};
+use texrast::scene_load::{
+    apply_scene_sampler, cull_mode, filter_choice, load_scene, scene_filter, unapplied_settings,
+};
+use texrast::shade::HeatKind;
+use texunit::cache::{CacheConfig, Layout};
+use texunit::{LodFormula, MipFilter, Wrap};
 
 /// texrast: render textured meshes on the CPU through an emulated GPU texture unit.
 ///
@@ -90,6 +96,8 @@ struct RenderArgs {
     /// Texture filter (given: wins over the scene's filter).
     #[arg(long, value_enum, default_value_t = FilterChoice::Bilinear)]
     filter: FilterChoice,
+    #[command(flatten)]
+    tex: TexArgs,
     /// Render threads (default: all cores).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     threads: Option<u32>,
@@ -99,6 +107,13 @@ struct RenderArgs {
     /// Output PNG.
     #[arg(long, default_value = "texrast.png")]
     out: PathBuf,
+    /// Write a false-colour heatmap of this per-pixel quantity (with a legend) to
+    /// --heatmap-out; turns the counters and the cache model on.
+    #[arg(long, value_enum)]
+    heatmap: Option<HeatKind>,
+    /// Where --heatmap writes its PNG.
+    #[arg(long, default_value = "heatmap.png")]
+    heatmap_out: PathBuf,
     /// Also write the frame's statistics as JSON (turns the texture counters on).
     #[arg(long)]
     stats: Option<PathBuf>,
@@ -109,6 +124,103 @@ struct RenderArgs {
     /// (turns the texture counters on).
     #[arg(long)]
     json: bool,
+}
+
+/// Texture-unit options shared by `render` and `bench`.
+#[derive(Args, Debug, Clone)]
+struct TexArgs {
+    /// Anisotropy limit of the aniso, feline and ewa filters (1 = isotropic).
+    #[arg(long, default_value_t = 16.0, value_parser = parse_aniso)]
+    max_aniso: f32,
+    /// LOD formula: exact (footprint ellipse axes), length (|(du, dv)| per screen axis) or
+    /// max-abs (largest |derivative| per screen axis, like llvmpipe).
+    #[arg(long, value_enum, default_value_t = LodArg::Length)]
+    lod: LodArg,
+    /// LOD bias (added to lambda; clamped to ±16).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_finite)]
+    lod_bias: f32,
+    /// Wrap mode for every material (default: each material's own, repeat for the built-ins).
+    #[arg(long, value_enum)]
+    wrap: Option<WrapArg>,
+    /// Mip downsampling filter (box = Mesa's glGenerateMipmap for 8-bit data).
+    #[arg(long, value_enum, default_value_t = MipArg::Box)]
+    mip_filter: MipArg,
+    /// Run the texel-cache model: SIZE,LINE,WAYS (e.g. 16K,64,4; WAYS `full` or 0 =
+    /// fully associative). One cache per 64x64 tile, cold at the tile's start.
+    #[arg(long, value_name = "SIZE,LINE,WAYS")]
+    cache: Option<CacheConfig>,
+    /// Texel layout in memory for the cache model: linear (row-major), blocked (4x4
+    /// texel blocks) or morton (Z-order).
+    #[arg(long, default_value = "blocked")]
+    layout: Layout,
+}
+
+impl TexArgs {
+    fn apply(&self, opts: &mut RenderOptions) {
+        opts.max_aniso = self.max_aniso;
+        opts.lod = match self.lod {
+            LodArg::Exact => LodFormula::Exact,
+            LodArg::Length => LodFormula::Length,
+            LodArg::MaxAbs => LodFormula::MaxAbs,
+        };
+        opts.lod_bias = self.lod_bias;
+        opts.wrap = self.wrap.map(|w| match w {
+            WrapArg::Repeat => Wrap::Repeat,
+            WrapArg::MirroredRepeat => Wrap::MirroredRepeat,
+            WrapArg::ClampToEdge => Wrap::ClampToEdge,
+            WrapArg::ClampToBorder => Wrap::ClampToBorder,
+            WrapArg::MirrorClampToEdge => Wrap::MirrorClampToEdge,
+        });
+        opts.cache = self.cache;
+        opts.layout = self.layout;
+        opts.mip_filter = match self.mip_filter {
+            MipArg::Box => None,
+            MipArg::Mitchell => Some(MipFilter::mitchell()),
+            MipArg::Lanczos => Some(MipFilter::lanczos()),
+        };
+    }
+}
+
+fn parse_aniso(s: &str) -> Result<f32, String> {
+    let v: f32 = s.parse().map_err(|e| format!("{e}"))?;
+    if !(1.0..=texunit::sampler::MAX_ANISOTROPY).contains(&v) {
+        return Err(format!(
+            "must be between 1 and {}",
+            texunit::sampler::MAX_ANISOTROPY
+        ));
+    }
+    Ok(v)
+}
+
+fn parse_finite(s: &str) -> Result<f32, String> {
+    let v: f32 = s.parse().map_err(|e| format!("{e}"))?;
+    if !v.is_finite() {
+        return Err("must be a finite number".into());
+    }
+    Ok(v)
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum LodArg {
+    Exact,
+    Length,
+    MaxAbs,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum WrapArg {
+    Repeat,
+    MirroredRepeat,
+    ClampToEdge,
+    ClampToBorder,
+    MirrorClampToEdge,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum MipArg {
+    Box,
+    Mitchell,
+    Lanczos,
 }
 
 #[derive(Args, Debug)]
@@ -142,6 +254,8 @@ struct BenchArgs {
     /// Write the rows as JSON here.
     #[arg(long)]
     json: Option<PathBuf>,
+    #[command(flatten)]
+    tex: TexArgs,
 }
 
 fn pool(threads: Option<u32>) -> Result<rayon::ThreadPool> {
@@ -179,25 +293,44 @@ fn render(a: &RenderArgs, m: &ArgMatches) -> Result<()> {
         Some(c) if !given("cull") => cull_mode(c),
         _ => flag_cull,
     };
-    let filter = match scene_filter(&scene).and_then(filter_choice) {
+    let filter = match scene_filter(&scene).map(filter_choice) {
         Some(f) if !given("filter") => f,
         _ => a.filter,
     };
     if !a.quiet {
-        for w in unapplied_settings(&scene, given("filter")) {
+        for w in unapplied_settings(&scene) {
             progress.warn(&format!("texrast: warning: {w}"));
         }
     }
-    let opts = RenderOptions {
+    let mut opts = RenderOptions {
         filter,
         counters: a.stats.is_some() || a.json,
         cull,
+        ..RenderOptions::default()
     };
+    a.tex.apply(&mut opts);
+    apply_scene_sampler(&scene, &mut opts, given);
+    opts.heatmap = a.heatmap;
     progress.stage("rendering");
     let r = pool
         .install(|| render_scene(&scene, &opts))
         .map_err(|e| RenderFailure(e.into()))?;
     progress.stage("writing the PNG");
+    if let (Some(kind), Some(values)) = (a.heatmap, &r.heat) {
+        let scale = match kind {
+            HeatKind::Lod | HeatKind::Misses => Scale::Linear,
+            HeatKind::Aniso | HeatKind::Fetches => Scale::Log2,
+        };
+        let img = heatmap(
+            values,
+            r.image.width(),
+            r.image.height(),
+            scale,
+            kind.title(),
+        )
+        .context("cannot draw the heatmap")?;
+        write_png(&a.heatmap_out, img.width(), img.height(), img.as_raw())?;
+    }
     write_png(
         &a.out,
         r.image.width(),
@@ -248,9 +381,14 @@ fn bench(a: &BenchArgs) -> Result<()> {
         let scene = load_scene(name, size)?;
         for &filter in &a.filters {
             let row = pool.install(|| {
+                let mut opts = RenderOptions {
+                    filter,
+                    ..RenderOptions::default()
+                };
+                a.tex.apply(&mut opts);
                 bench_one(
                     &scene,
-                    filter,
+                    &opts,
                     a.threads as usize,
                     a.warmup as usize,
                     a.frames as usize,

@@ -1,26 +1,37 @@
 //! The join between the rasterizer and the texture unit: one frame of a scene.
 
-use std::marker::PhantomData;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use glam::Vec4;
-use rasterizer::{
-    ClipVertex, CullMode, Draw, FrameStats, Quad, QuadShader, RenderSettings, Target,
-};
+use rasterizer::{ClipVertex, CullMode, Draw, FrameStats, RenderSettings, Target};
 use scenes::Scene;
+use texunit::cache::{mip_chain, AddressSpace, CacheConfig, CacheStats, Layout, TexelMemory};
 use texunit::{
-    BilinearKernel, Counters, FetchCounters, Kernel, NearestKernel, NoCounters, QuadCoords,
-    Sampler, Texture,
+    AnisoKernel, AnisoMethod, BilinearKernel, EwaKernel, FelineKernel, FetchCounters, LodFormula,
+    MipFilter, MipmapKernel, NearestKernel, NoCounters, Pipeline, QuadKernel, Sampler, Texture,
+    Wrap,
 };
 
-/// Texture filters the renderer offers (level 0 only at this stage).
+use crate::shade::{CacheLocal, HeatKind, HeatLocal, Local, ShaderCtx, TexShader};
+
+/// Texture filters the renderer offers (each a sampler preset; the other sampler
+/// options refine it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum FilterChoice {
-    /// Nearest texel (1 fetch per lookup).
+    /// Nearest texel of level 0 (1 fetch per lookup).
     Nearest,
-    /// Bilinear blend of 4 texels.
+    /// Bilinear blend of 4 level-0 texels.
     Bilinear,
+    /// Bilinear on the two nearest mip levels, blended (8 fetches).
+    Trilinear,
+    /// Spec-style anisotropic: up to `--max-aniso` trilinear probes, box weights.
+    Aniso,
+    /// Feline: up to `--max-aniso` trilinear probes on the ellipse's major axis,
+    /// Gaussian weights.
+    Feline,
+    /// Elliptical weighted average over every texel in the footprint (the reference).
+    Ewa,
 }
 
 impl FilterChoice {
@@ -30,17 +41,56 @@ impl FilterChoice {
         match self {
             Self::Nearest => "nearest",
             Self::Bilinear => "bilinear",
+            Self::Trilinear => "trilinear",
+            Self::Aniso => "aniso",
+            Self::Feline => "feline",
+            Self::Ewa => "ewa",
+        }
+    }
+
+    /// The sampler of this preset with `wrap` on both axes and `opts`' refinements.
+    #[must_use]
+    pub fn sampler(self, wrap: Wrap, opts: &RenderOptions) -> Sampler {
+        let s = match self {
+            Self::Nearest => Sampler::nearest(wrap),
+            Self::Bilinear => Sampler::bilinear(wrap),
+            Self::Trilinear => Sampler::trilinear(wrap),
+            Self::Aniso => Sampler::anisotropic(wrap, AnisoMethod::Spec, opts.max_aniso),
+            Self::Feline => Sampler::anisotropic(wrap, AnisoMethod::Feline, opts.max_aniso),
+            Self::Ewa => Sampler::anisotropic(wrap, AnisoMethod::Ewa, opts.max_aniso),
+        };
+        Sampler {
+            lod_formula: opts.lod,
+            lod_bias: opts.lod_bias,
+            ..s
         }
     }
 }
 
 /// How to render a frame.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderOptions {
-    /// Texture filter for every material (used for magnification and minification).
+    /// Texture filter for every material.
     pub filter: FilterChoice,
+    /// Anisotropy limit of `aniso`, `feline` and `ewa`.
+    pub max_aniso: f32,
+    /// LOD formula.
+    pub lod: LodFormula,
+    /// LOD bias.
+    pub lod_bias: f32,
+    /// Wrap mode for every material (`None`: each material's own).
+    pub wrap: Option<Wrap>,
+    /// Mip downsampling filter (`None`: each texture's own, box by default).
+    pub mip_filter: Option<MipFilter>,
     /// Count texture lookups and texel fetches (off: the counters are compiled out).
     pub counters: bool,
+    /// Run the texel-cache model with this geometry (implies `counters`).
+    pub cache: Option<CacheConfig>,
+    /// Texel layout in memory for the cache model.
+    pub layout: Layout,
+    /// Record per-pixel values for a heatmap (implies `counters` and the cache model,
+    /// with the default geometry unless `cache` is set).
+    pub heatmap: Option<HeatKind>,
     /// Face culling.
     pub cull: CullMode,
 }
@@ -49,7 +99,15 @@ impl Default for RenderOptions {
     fn default() -> Self {
         Self {
             filter: FilterChoice::Bilinear,
+            max_aniso: 16.0,
+            lod: LodFormula::Length,
+            lod_bias: 0.0,
+            wrap: None,
+            mip_filter: None,
             counters: false,
+            cache: None,
+            layout: Layout::Blocked,
+            heatmap: None,
             cull: CullMode::Back,
         }
     }
@@ -64,6 +122,12 @@ pub struct Rendered {
     pub frame: FrameStats,
     /// Texture-unit counters (zero when counting was off).
     pub texture: FetchCounters,
+    /// Mip levels built so far over the scene's textures (level 0 included).
+    pub levels_built: u32,
+    /// The cache model's statistics, when it ran.
+    pub cache: Option<CacheStats>,
+    /// Heatmap values per pixel (row-major, NaN where nothing was shaded), when asked.
+    pub heat: Option<Vec<f32>>,
     /// Wall time of the frame: transform, clip, setup, binning, rasterization and
     /// shading. Excludes scene loading and image encoding.
     pub time: Duration,
@@ -75,6 +139,9 @@ pub enum RenderError {
     /// The rasterizer rejected the input.
     #[error(transparent)]
     Frame(#[from] rasterizer::FrameError),
+    /// A texture does not fit the cache model's address space.
+    #[error(transparent)]
+    Memory(#[from] texunit::cache::MemoryError),
     /// A mesh names a material the scene does not have.
     #[error("mesh {mesh:?} uses material {material}, but the scene has {count}")]
     Material {
@@ -85,31 +152,6 @@ pub enum RenderError {
         /// Materials in the scene.
         count: usize,
     },
-}
-
-/// The quad shader of a textured mesh: the sampled texel is the colour (no lighting),
-/// like the peer scenes' fragment shader `texture(u_tex, v_uv)`.
-struct TexShader<'a, K, C> {
-    texture: &'a Texture,
-    sampler: Sampler,
-    kernel: PhantomData<fn() -> (K, C)>,
-}
-
-impl<K: Kernel, C: Counters> QuadShader<2> for TexShader<'_, K, C> {
-    type Local = C;
-
-    #[inline]
-    fn shade(&self, quad: &Quad<2>, local: &mut C) -> [Vec4; 4] {
-        let coords = QuadCoords {
-            s: quad.attrs[0],
-            t: quad.attrs[1],
-        };
-        texunit::sample_quad_with::<K, C>(self.texture, &self.sampler, &coords, quad.mask, local)
-    }
-
-    fn merge(total: &mut C, part: C) {
-        total.merge(&part);
-    }
 }
 
 /// Renders one frame of `scene` on the current rayon pool.
@@ -126,33 +168,86 @@ pub fn render_scene(scene: &Scene, opts: &RenderOptions) -> Result<Rendered, Ren
             });
         }
     }
-    // The filter and the counters are chosen once per frame; each combination is its
-    // own monomorphised pipeline.
-    match (opts.filter, opts.counters) {
-        (FilterChoice::Nearest, false) => {
-            run::<NearestKernel, NoCounters>(scene, opts).map(|(r, _)| r)
-        }
-        (FilterChoice::Bilinear, false) => {
-            run::<BilinearKernel, NoCounters>(scene, opts).map(|(r, _)| r)
-        }
-        (FilterChoice::Nearest, true) => {
-            run::<NearestKernel, FetchCounters>(scene, opts).map(with_counts)
-        }
-        (FilterChoice::Bilinear, true) => {
-            run::<BilinearKernel, FetchCounters>(scene, opts).map(with_counts)
-        }
+    // Materials with the frame's filter, wrap and mip filter applied.
+    let textures: Vec<Arc<Texture>> = scene
+        .materials
+        .iter()
+        .map(|m| match opts.mip_filter {
+            Some(f) if f != m.texture.mip_filter() => {
+                Arc::new(Texture::clone(&m.texture).with_mip_filter(f))
+            }
+            _ => Arc::clone(&m.texture),
+        })
+        .collect();
+    let samplers: Vec<Sampler> = scene
+        .materials
+        .iter()
+        .map(|m| opts.filter.sampler(opts.wrap.unwrap_or(m.wrap), opts))
+        .collect();
+    // The pipeline and the counters are chosen once per frame; each combination is its
+    // own monomorphised pipeline. All materials share the filter preset, so they share
+    // the pipeline unless their wraps differ between fast and general paths: then the
+    // general one (which handles every sampler) runs for all.
+    let pipeline = samplers
+        .iter()
+        .map(Sampler::pipeline)
+        .reduce(|a, b| if a == b { a } else { Pipeline::Mipmapped })
+        .unwrap_or(Pipeline::Bilinear);
+    // Every texture gets its own range of one address space, its whole mip chain
+    // placed up front (levels have addresses before they are built).
+    let mut space = AddressSpace::new();
+    let memories = textures
+        .iter()
+        .map(|t| {
+            space.place(
+                &mip_chain(t.width(), t.height()),
+                t.format().bytes_per_texel(),
+                opts.layout,
+            )
+        })
+        .collect::<Result<Vec<TexelMemory>, _>>()?;
+    let job = Job {
+        scene,
+        opts,
+        textures: &textures,
+        samplers: &samplers,
+        memories: &memories,
+    };
+    let mut r = if opts.heatmap.is_some() {
+        dispatch::<HeatLocal>(pipeline, &job)?
+    } else if opts.cache.is_some() {
+        dispatch::<CacheLocal>(pipeline, &job)?
+    } else if opts.counters {
+        dispatch::<FetchCounters>(pipeline, &job)?
+    } else {
+        dispatch::<NoCounters>(pipeline, &job)?
+    };
+    r.levels_built = textures.iter().map(|t| t.levels_built()).sum();
+    Ok(r)
+}
+
+/// What one frame renders.
+struct Job<'a> {
+    scene: &'a Scene,
+    opts: &'a RenderOptions,
+    textures: &'a [Arc<Texture>],
+    samplers: &'a [Sampler],
+    memories: &'a [TexelMemory],
+}
+
+fn dispatch<C: Local>(pipeline: Pipeline, job: &Job<'_>) -> Result<Rendered, RenderError> {
+    match pipeline {
+        Pipeline::Nearest => run::<NearestKernel, C>(job),
+        Pipeline::Bilinear => run::<BilinearKernel, C>(job),
+        Pipeline::Mipmapped => run::<MipmapKernel, C>(job),
+        Pipeline::Aniso => run::<AnisoKernel, C>(job),
+        Pipeline::Feline => run::<FelineKernel, C>(job),
+        Pipeline::Ewa => run::<EwaKernel, C>(job),
     }
 }
 
-fn with_counts((mut r, c): (Rendered, FetchCounters)) -> Rendered {
-    r.texture = c;
-    r
-}
-
-fn run<K: Kernel, C: Counters>(
-    scene: &Scene,
-    opts: &RenderOptions,
-) -> Result<(Rendered, C), RenderError> {
+fn run<K: QuadKernel, C: Local>(job: &Job<'_>) -> Result<Rendered, RenderError> {
+    let (scene, opts) = (job.scene, job.opts);
     let start = Instant::now();
     let mvp = scene.camera.view_proj_f32();
     let clip: Vec<Vec<ClipVertex<2>>> = scene
@@ -170,16 +265,14 @@ fn run<K: Kernel, C: Counters>(
         .meshes
         .iter()
         .map(|m| {
-            let mat = &scene.materials[m.material];
-            let filter = match opts.filter {
-                FilterChoice::Nearest => Sampler::nearest(mat.wrap),
-                FilterChoice::Bilinear => Sampler::bilinear(mat.wrap),
-            };
-            TexShader {
-                texture: &mat.texture,
-                sampler: filter,
-                kernel: PhantomData,
-            }
+            TexShader::new(ShaderCtx {
+                texture: &job.textures[m.material],
+                sampler: job.samplers[m.material],
+                memory: &job.memories[m.material],
+                cache: opts.cache.unwrap_or_default(),
+                heat: opts.heatmap,
+                width: scene.width,
+            })
         })
         .collect();
     let draws: Vec<Draw<'_, TexShader<'_, K, C>, 2>> = scene
@@ -200,15 +293,22 @@ fn run<K: Kernel, C: Counters>(
         clear_depth: 1.0,
         cull: opts.cull,
     };
-    let frame = rasterizer::render(&settings, &draws)?;
+    let mut frame = rasterizer::render(&settings, &draws)?;
     let time = start.elapsed();
-    Ok((
-        Rendered {
-            image: frame.image,
-            frame: frame.stats,
-            texture: FetchCounters::default(),
-            time,
-        },
-        frame.shader,
-    ))
+    let heat = opts.heatmap.map(|_| {
+        let mut v = vec![f32::NAN; scene.width as usize * scene.height as usize];
+        for (i, x) in frame.shader.take_heat() {
+            v[i as usize] = x;
+        }
+        v
+    });
+    Ok(Rendered {
+        image: frame.image,
+        frame: frame.stats,
+        texture: frame.shader.fetch_counters(),
+        levels_built: 0,
+        cache: frame.shader.cache_stats(),
+        heat,
+        time,
+    })
 }

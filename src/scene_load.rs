@@ -5,9 +5,12 @@
 use std::path::Path;
 
 use rasterizer::CullMode;
-use scenes::{CullSetting, FilterMode, Scene, SceneError, SizeOverride};
+use scenes::{
+    CullSetting, FilterMode, LodFormula, MipFilter, SamplerSettings, Scene, SceneError,
+    SizeOverride,
+};
 
-use crate::render::FilterChoice;
+use crate::render::{FilterChoice, RenderOptions};
 
 /// What `--scene` names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -55,13 +58,16 @@ pub fn load_scene(spec: &str, size: SizeOverride) -> Result<Scene, SceneError> {
     }
 }
 
-/// The renderer's filter for a scene filter, where this build has it.
+/// The renderer's filter for a scene filter.
 #[must_use]
-pub fn filter_choice(f: FilterMode) -> Option<FilterChoice> {
+pub fn filter_choice(f: FilterMode) -> FilterChoice {
     match f {
-        FilterMode::Nearest => Some(FilterChoice::Nearest),
-        FilterMode::Bilinear => Some(FilterChoice::Bilinear),
-        FilterMode::Trilinear | FilterMode::Aniso | FilterMode::Feline | FilterMode::Ewa => None,
+        FilterMode::Nearest => FilterChoice::Nearest,
+        FilterMode::Bilinear => FilterChoice::Bilinear,
+        FilterMode::Trilinear => FilterChoice::Trilinear,
+        FilterMode::Aniso => FilterChoice::Aniso,
+        FilterMode::Feline => FilterChoice::Feline,
+        FilterMode::Ewa => FilterChoice::Ewa,
     }
 }
 
@@ -75,34 +81,77 @@ pub fn cull_mode(c: CullSetting) -> CullMode {
     }
 }
 
-/// The filter the scene asks for: `render.filter`, else the one filter every material's
-/// sampler names (`None` when unset or when the materials disagree).
-#[must_use]
-pub fn scene_filter(scene: &Scene) -> Option<FilterMode> {
-    scene.render.filter.or_else(|| {
-        let mut filters = scene.materials.iter().map(|m| m.sampler.filter);
-        let first = filters.next()??;
-        filters.all(|f| f == Some(first)).then_some(first)
-    })
+/// The one value every material that sets it agrees on (`None`: no material sets it,
+/// or two disagree).
+fn agreed<T: PartialEq + Copy>(
+    scene: &Scene,
+    get: impl Fn(&SamplerSettings) -> Option<T>,
+) -> Option<T> {
+    let mut set = scene.materials.iter().filter_map(|m| get(&m.sampler));
+    let first = set.next()?;
+    set.all(|v| v == first).then_some(first)
 }
 
-/// Settings in the scene that this build does not apply yet, one message each (the
-/// command line prints them as warnings). `filter_applied` says whether the filter in
-/// effect came from the command line (then the scene's is overridden, not ignored).
+/// Whether two materials set different values.
+fn disagree<T: PartialEq + Copy>(
+    scene: &Scene,
+    get: impl Fn(&SamplerSettings) -> Option<T>,
+) -> bool {
+    let set: Vec<T> = scene
+        .materials
+        .iter()
+        .filter_map(|m| get(&m.sampler))
+        .collect();
+    set.windows(2).any(|w| w[0] != w[1])
+}
+
+/// The filter the scene asks for: `render.filter`, else the one filter the materials'
+/// samplers agree on.
 #[must_use]
-pub fn unapplied_settings(scene: &Scene, filter_from_cli: bool) -> Vec<String> {
-    let mut out = Vec::new();
-    let r = &scene.render;
-    if !filter_from_cli {
-        if let Some(f) = scene_filter(scene) {
-            if filter_choice(f).is_none() {
-                out.push(format!(
-                    "filter {} is not available in this build; rendering with bilinear",
-                    f.name()
-                ));
-            }
+pub fn scene_filter(scene: &Scene) -> Option<FilterMode> {
+    scene.render.filter.or_else(|| agreed(scene, |s| s.filter))
+}
+
+/// Applies the scene's sampler settings that the renderer takes per frame (anisotropy
+/// limit, LOD formula, LOD bias, mip filter) to `opts`, each only when its flag was not
+/// typed (`given(flag id)`) and the scene's materials agree on one value.
+pub fn apply_scene_sampler(scene: &Scene, opts: &mut RenderOptions, given: impl Fn(&str) -> bool) {
+    if !given("max_aniso") {
+        if let Some(a) = agreed(scene, |s| s.max_aniso) {
+            opts.max_aniso = a.min(texunit::sampler::MAX_ANISOTROPY);
         }
     }
+    if !given("lod") {
+        if let Some(l) = agreed(scene, |s| s.lod) {
+            opts.lod = match l {
+                LodFormula::Exact => texunit::LodFormula::Exact,
+                LodFormula::Length => texunit::LodFormula::Length,
+                LodFormula::MaxAbs => texunit::LodFormula::MaxAbs,
+            };
+        }
+    }
+    if !given("lod_bias") {
+        if let Some(b) = agreed(scene, |s| s.lod_bias) {
+            opts.lod_bias = b;
+        }
+    }
+    if !given("mip_filter") {
+        if let Some(f) = agreed(scene, |s| s.mip_filter) {
+            opts.mip_filter = match f {
+                MipFilter::Box => None,
+                MipFilter::Mitchell => Some(texunit::MipFilter::mitchell()),
+                MipFilter::Lanczos => Some(texunit::MipFilter::lanczos()),
+            };
+        }
+    }
+}
+
+/// Settings in the scene that this build does not apply, one message each (the command
+/// line prints them as warnings).
+#[must_use]
+pub fn unapplied_settings(scene: &Scene) -> Vec<String> {
+    let mut out = Vec::new();
+    let r = &scene.render;
     let aa = [
         ("ssaa", r.ssaa.is_some_and(|k| k > 1)),
         ("msaa", r.msaa.is_some_and(|k| k > 1)),
@@ -114,37 +163,88 @@ pub fn unapplied_settings(scene: &Scene, filter_from_cli: bool) -> Vec<String> {
             out.push(format!("render.{name} is not applied by this build"));
         }
     }
+    let per_frame = [
+        (
+            "filter",
+            disagree(scene, |s| s.filter) && r.filter.is_none(),
+        ),
+        ("max_aniso", disagree(scene, |s| s.max_aniso)),
+        ("lod", disagree(scene, |s| s.lod)),
+        ("lod_bias", disagree(scene, |s| s.lod_bias)),
+        ("mip_filter", disagree(scene, |s| s.mip_filter)),
+    ];
+    for (name, differs) in per_frame {
+        if differs {
+            out.push(format!(
+                "materials set different sampler.{name} values; the renderer takes one per frame (the default or the flag)"
+            ));
+        }
+    }
     for m in &scene.materials {
         let s = &m.sampler;
-        for (axis, w) in [("s", s.wrap_s()), ("t", s.wrap_t())] {
-            if w.to_texunit().is_none() {
-                out.push(format!(
-                    "material {:?}: wrap_{axis} = {} is not available in this build; using repeat",
-                    m.name,
-                    w.name()
-                ));
-            }
-        }
         if s.wrap_s() != s.wrap_t() {
             out.push(format!(
                 "material {:?}: separate wrap_s/wrap_t are not applied by this build (wrap_s is used for both)",
                 m.name
             ));
         }
-        if m.color_space == scenes::ColorSpace::Srgb {
-            out.push(format!(
-                "material {:?}: sRGB decoding is not applied by this build (filtered as stored)",
-                m.name
-            ));
+        let unsupported = [
+            ("border_color", s.border_color.is_some()),
+            ("min_lod", s.min_lod.is_some()),
+            ("max_lod", s.max_lod.is_some()),
+            ("base_level", s.base_level.is_some()),
+            ("sub_texel_bits", s.sub_texel_bits.is_some()),
+            ("mipmap_bits", s.mipmap_bits.is_some()),
+        ];
+        for (name, set) in unsupported {
+            if set {
+                out.push(format!(
+                    "material {:?}: sampler.{name} is not applied by this build",
+                    m.name
+                ));
+            }
         }
     }
-    out.dedup();
     out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn scene_samplers_fill_in_unless_the_flag_was_given() {
+        let mut s = scenes::builtin("plane", 64, 64).unwrap();
+        s.materials[0].sampler = SamplerSettings {
+            max_aniso: Some(4.0),
+            lod: Some(LodFormula::Exact),
+            lod_bias: Some(0.5),
+            mip_filter: Some(MipFilter::Lanczos),
+            filter: Some(FilterMode::Feline),
+            ..SamplerSettings::default()
+        };
+        assert_eq!(scene_filter(&s), Some(FilterMode::Feline));
+        let mut opts = RenderOptions::default();
+        apply_scene_sampler(&s, &mut opts, |_| false);
+        assert_eq!(opts.max_aniso, 4.0);
+        assert_eq!(opts.lod, texunit::LodFormula::Exact);
+        assert_eq!(opts.lod_bias, 0.5);
+        assert!(opts.mip_filter.is_some());
+        let mut opts = RenderOptions::default();
+        apply_scene_sampler(&s, &mut opts, |id| id == "lod_bias" || id == "max_aniso");
+        assert_eq!((opts.max_aniso, opts.lod_bias), (16.0, 0.0));
+        assert_eq!(opts.lod, texunit::LodFormula::Exact);
+        // Two materials that disagree: nothing is applied, and a warning says so.
+        let mut other = s.materials[0].clone();
+        other.sampler.max_aniso = Some(2.0);
+        s.materials.push(other);
+        let mut opts = RenderOptions::default();
+        apply_scene_sampler(&s, &mut opts, |_| false);
+        assert_eq!(opts.max_aniso, 16.0);
+        assert!(unapplied_settings(&s)
+            .iter()
+            .any(|w| w.contains("max_aniso")));
+    }
 
     #[test]
     fn kinds_by_extension() {
@@ -165,7 +265,7 @@ mod tests {
         )
         .unwrap();
         assert_eq!((s.width, s.height), (320, 1080));
-        assert!(unapplied_settings(&s, false).is_empty());
+        assert!(unapplied_settings(&s).is_empty());
         assert_eq!(scene_filter(&s), None);
     }
 }

@@ -657,6 +657,7 @@ mod tests {
         let knot = &s.materials[s.meshes[0].material];
         assert_eq!(knot.name, "knot");
         assert_eq!(knot.color_space, crate::ColorSpace::Srgb);
+        assert_eq!(knot.texture.format(), texunit::Format::Rgba8Srgb);
         assert_eq!((knot.texture.width(), knot.texture.height()), (256, 128));
         assert_eq!(
             knot.texture.texel(3, 40),

@@ -138,9 +138,9 @@ pub struct Material {
     pub name: String,
     /// The level-0 texture (shared between scenes and threads).
     pub texture: Arc<texunit::Texture>,
-    /// Wrap mode, in u and in v, as the texture unit of this build has it: the
-    /// texture unit's mode for [`SamplerSettings::wrap_s`] (repeat by default; a mode this
-    /// texture unit lacks falls back to repeat, and `sampler` keeps the one asked for).
+    /// Wrap mode, in u and in v: the texture unit's mode for
+    /// [`SamplerSettings::wrap_s`] (repeat by default; the renderer uses one mode for
+    /// both axes, `sampler` keeps both).
     pub wrap: texunit::Wrap,
     /// Everything the scene says about sampling this texture (`None` = not set).
     pub sampler: SamplerSettings,
@@ -170,10 +170,7 @@ impl Material {
     /// Sets the sampler settings and derives [`Material::wrap`] from them.
     #[must_use]
     pub fn with_sampler(mut self, sampler: SamplerSettings) -> Self {
-        self.wrap = sampler
-            .wrap_s()
-            .to_texunit()
-            .unwrap_or(texunit::Wrap::Repeat);
+        self.wrap = sampler.wrap_s().to_texunit();
         self.sampler = sampler;
         self
     }

@@ -244,9 +244,10 @@ fn build_material(name: &str, spec: &MaterialSpec, files: Files<'_>) -> Result<M
             let rel = Path::new(image);
             let bytes = files.read(rel)?;
             let path = files.path(rel);
-            let texture = decode_image_texture(&bytes, &path)?;
+            let color_space = spec.color_space.unwrap_or(ColorSpace::Srgb);
+            let texture = in_color_space(decode_image_texture(&bytes, &path)?, color_space)?;
             Material {
-                color_space: spec.color_space.unwrap_or(ColorSpace::Srgb),
+                color_space,
                 source: Some(path),
                 ..Material::new(name, Arc::new(texture))
             }
@@ -257,15 +258,33 @@ fn build_material(name: &str, spec: &MaterialSpec, files: Files<'_>) -> Result<M
                 .resolution
                 .map_or((DEFAULT_RESOLUTION, DEFAULT_RESOLUTION), |r| r.size());
             check_resolution(w, h)?;
-            let texture = p.texture(w, h).map_err(SceneError::from)?;
+            let color_space = spec.color_space.unwrap_or(ColorSpace::Linear);
+            let texture = in_color_space(p.texture(w, h).map_err(SceneError::from)?, color_space)?;
             Material {
-                color_space: spec.color_space.unwrap_or(ColorSpace::Linear),
+                color_space,
                 procedural: Some(p.clone()),
                 ..Material::new(name, Arc::new(texture))
             }
         }
     };
     Ok(material.with_sampler(spec.sampler))
+}
+
+/// The texture with the format of `color_space`: sRGB textures are decoded to linear
+/// by the texture unit before filtering, linear (UNORM) ones are filtered as stored.
+fn in_color_space(
+    texture: texunit::Texture,
+    color_space: ColorSpace,
+) -> Result<texunit::Texture, SceneError> {
+    match color_space {
+        ColorSpace::Linear => Ok(texture),
+        ColorSpace::Srgb => Ok(texunit::Texture::from_rgba8_as(
+            texture.width(),
+            texture.height(),
+            texture.as_bytes().to_vec(),
+            texunit::Format::Rgba8Srgb,
+        )?),
+    }
 }
 
 struct MeshBuilder<'a> {
@@ -404,7 +423,7 @@ impl MeshBuilder<'_> {
             let rel = obj_dir.join(map);
             let bytes = self.files.read(&rel)?;
             let path = self.files.path(&rel);
-            let texture = decode_image_texture(&bytes, &path)?;
+            let texture = in_color_space(decode_image_texture(&bytes, &path)?, ColorSpace::Srgb)?;
             return Ok(Material {
                 color_space: ColorSpace::Srgb,
                 source: Some(path),
@@ -642,6 +661,7 @@ mod tests {
         assert_eq!((m.texture.width(), m.texture.height()), (64, 32));
         assert_eq!(m.wrap, texunit::Wrap::ClampToEdge);
         assert_eq!(m.color_space, ColorSpace::Linear);
+        assert_eq!(m.texture.format(), texunit::Format::Rgba8Unorm);
         assert!(matches!(m.procedural, Some(Procedural::ZonePlate(_))));
         let s = parse_scene(
             text,

@@ -90,13 +90,15 @@ impl WrapMode {
         }
     }
 
-    /// The texture unit's wrap mode, where the texture unit of this build has it.
+    /// The texture unit's wrap mode.
     #[must_use]
-    pub fn to_texunit(self) -> Option<texunit::Wrap> {
+    pub fn to_texunit(self) -> texunit::Wrap {
         match self {
-            Self::Repeat => Some(texunit::Wrap::Repeat),
-            Self::ClampToEdge => Some(texunit::Wrap::ClampToEdge),
-            Self::MirroredRepeat | Self::ClampToBorder | Self::MirrorClampToEdge => None,
+            Self::Repeat => texunit::Wrap::Repeat,
+            Self::MirroredRepeat => texunit::Wrap::MirroredRepeat,
+            Self::ClampToEdge => texunit::Wrap::ClampToEdge,
+            Self::ClampToBorder => texunit::Wrap::ClampToBorder,
+            Self::MirrorClampToEdge => texunit::Wrap::MirrorClampToEdge,
         }
     }
 }
