@@ -276,6 +276,9 @@ fn render(a: &RenderArgs, m: &ArgMatches) -> Result<()> {
     if let Some(path) = &a.stats {
         check_destination(path)?;
     }
+    if a.heatmap.is_some() {
+        check_destination(&a.heatmap_out)?;
+    }
     let size = SizeOverride {
         width: given("width").then_some(a.width),
         height: given("height").then_some(a.height),

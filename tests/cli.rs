@@ -384,3 +384,38 @@ fn help_explains_every_option_with_its_default() {
         "{text}"
     );
 }
+
+#[test]
+fn scene_settings_apply_unless_the_flag_is_typed() {
+    let d = Dir::new();
+    let scene = d.write(
+        "s.toml",
+        "[render]\nwidth = 48\nheight = 32\nfilter = \"nearest\"\ncull = \"none\"\n\
+         [[meshes]]\nplane = {}\n",
+    );
+    let run = |extra: &[&str]| -> serde_json::Value {
+        let out = d.path("o.png");
+        let mut args = vec!["render", "--scene", &scene, "--json"];
+        args.extend_from_slice(extra);
+        let out_s = out.to_string_lossy().into_owned();
+        args.extend_from_slice(&["--out", &out_s]);
+        let o = texrast(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let v = run(&[]);
+    assert_eq!(v["filter"], "nearest");
+    assert_eq!(
+        (v["width"].as_u64(), v["height"].as_u64()),
+        (Some(48), Some(32))
+    );
+    let v = run(&["--filter", "bilinear", "--width", "20"]);
+    assert_eq!(v["filter"], "bilinear");
+    assert_eq!(
+        (v["width"].as_u64(), v["height"].as_u64()),
+        (Some(20), Some(32))
+    );
+    // The default of --filter (bilinear) does not count as typed.
+    let v = run(&["--cull", "back"]);
+    assert_eq!(v["filter"], "nearest");
+}
