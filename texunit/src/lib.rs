@@ -55,6 +55,7 @@ pub mod quad;
 pub mod sampler;
 pub mod texture;
 pub mod unorm;
+pub mod verify;
 
 pub use counters::{Counters, FetchCounters, NoCounters};
 pub use filter::{
