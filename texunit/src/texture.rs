@@ -233,10 +233,11 @@ impl Texture {
     #[inline]
     #[must_use]
     pub fn level(&self, n: u32) -> &Level {
+        // A one-level texture (1x1) clamps every `n` to level 0.
+        let n = n.min(self.upper.len() as u32);
         if n == 0 {
             return &self.base;
         }
-        let n = n.min(self.upper.len() as u32);
         let slot = &self.upper[n as usize - 1];
         if let Some(l) = slot.get() {
             return l;
@@ -509,6 +510,17 @@ mod tests {
     fn texel_panics_out_of_range_y() {
         let tex = Texture::from_fn(3, 2, texel_of).unwrap();
         let _ = tex.texel(0, 2);
+    }
+
+    #[test]
+    fn level_of_a_one_level_texture_clamps_to_level_0() {
+        let tex = Texture::from_fn(1, 1, texel_of).unwrap();
+        assert_eq!(tex.level_count(), 1);
+        for n in [0, 1, 7, u32::MAX] {
+            assert_eq!(tex.level(n).width(), 1);
+        }
+        let tex = Texture::from_fn(4, 1, texel_of).unwrap();
+        assert_eq!(tex.level(u32::MAX).width(), 1);
     }
 
     #[test]
