@@ -74,6 +74,7 @@
 //! widen the ranges to "anything the texture holds".
 
 use core::fmt;
+use std::sync::OnceLock;
 
 use crate::format::Format;
 use crate::level::Level;
@@ -321,6 +322,12 @@ fn srgb_eotf(c: f64) -> f64 {
     }
 }
 
+/// [`srgb_eotf`] of every byte.
+fn srgb_table() -> &'static [f64; 256] {
+    static T: OnceLock<[f64; 256]> = OnceLock::new();
+    T.get_or_init(|| core::array::from_fn(|b| srgb_eotf(b as f64 / 255.0)))
+}
+
 /// Texel `(x, y)` of `lvl` as linear `f64` RGBA, decoded from the stored data.
 fn texel(lvl: &Level, x: u32, y: u32) -> Rgba {
     let i = (y as usize * lvl.width() as usize + x as usize) * 4;
@@ -333,12 +340,15 @@ fn texel(lvl: &Level, x: u32, y: u32) -> Rgba {
     let b = lvl.bytes().and_then(|b| b.get(i..i + 4)).unwrap_or(&[0; 4]);
     let unorm = |v: u8| f64::from(v) / 255.0;
     match lvl.format() {
-        Format::Rgba8Srgb => [
-            srgb_eotf(unorm(b[0])),
-            srgb_eotf(unorm(b[1])),
-            srgb_eotf(unorm(b[2])),
-            unorm(b[3]),
-        ],
+        Format::Rgba8Srgb => {
+            let lut = srgb_table();
+            [
+                lut[usize::from(b[0])],
+                lut[usize::from(b[1])],
+                lut[usize::from(b[2])],
+                unorm(b[3]),
+            ]
+        }
         _ => [unorm(b[0]), unorm(b[1]), unorm(b[2]), unorm(b[3])],
     }
 }
@@ -390,6 +400,16 @@ impl<'a> Verifier<'a> {
     #[must_use]
     pub fn sampler(&self) -> &Sampler {
         &self.sampler
+    }
+
+    /// Switches to another sampler, keeping the cached texel hulls of the texture.
+    pub fn set_sampler(&mut self, sampler: Sampler) {
+        self.sampler = sampler;
+    }
+
+    /// Switches to another precision.
+    pub fn set_precision(&mut self, precision: Precision) {
+        self.precision = precision;
     }
 
     fn last_level(&self) -> u32 {
@@ -753,18 +773,17 @@ impl<'a> Verifier<'a> {
             return (base, base);
         }
         let q = f64::from(last - base);
-        let e = fixed_error(self.precision.lod_bits);
         let min_lod = f64::from(self.sampler.min_lod);
         let max_lod = f64::from(self.sampler.max_lod).max(min_lod);
         let lo = if min_lod.is_nan() {
             0.0
         } else {
-            (min_lod - e).clamp(0.0, q)
+            min_lod.clamp(0.0, q)
         };
         let hi = if max_lod.is_nan() {
             q
         } else {
-            (max_lod + e).clamp(0.0, q)
+            max_lod.clamp(0.0, q)
         };
         (
             base + lo.floor() as u32,
