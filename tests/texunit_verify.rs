@@ -1166,3 +1166,435 @@ fn weights_sum_to_one_a_linear_ramp_is_reproduced() {
         }
     }
 }
+
+#[test]
+fn fetch_counts_are_exact() {
+    let mut rng = Rng::new(15);
+    let tex = noise_texture(256, 256, Format::Rgba8Unorm, &mut rng);
+    let t = |x: f32| x / 256.0;
+    let iso = |texels: f32| ([t(texels), 0.0], [0.0, t(texels)]);
+    let counts = |smp: &Sampler, (ddx, ddy): ([f32; 2], [f32; 2])| {
+        grad_counts(&tex, smp, 0.43, 0.57, ddx, ddy)
+    };
+    // (fetches, taps, probes) of one lookup.
+    let ftp = |c: &FetchCounters| (c.texel_fetches, c.taps, c.probes, c.lookups);
+
+    // Level-0 pipelines: nearest 1, bilinear 4, whatever the footprint.
+    for d in [0.25, 1.0, 64.0] {
+        assert_eq!(
+            ftp(&counts(&Sampler::nearest(Wrap::Repeat), iso(d))),
+            (1, 1, 1, 1)
+        );
+        assert_eq!(
+            ftp(&counts(&Sampler::bilinear(Wrap::ClampToEdge), iso(d))),
+            (4, 1, 1, 1)
+        );
+    }
+    // Quads: per live lane.
+    let q = QuadCoords::new([0.1, 0.2, 0.1, 0.2], [0.3, 0.3, 0.4, 0.4]);
+    for (mask, lanes) in [(0b1111u8, 4u64), (0b0101, 2), (0b1000, 1)] {
+        let mut c = FetchCounters::default();
+        let _ = sample_quad(&tex, &Sampler::bilinear(Wrap::Repeat), &q, mask, &mut c);
+        assert_eq!(ftp(&c), (4 * lanes, lanes, lanes, lanes));
+        let mut c = FetchCounters::default();
+        let _ = sample_quad(&tex, &Sampler::nearest(Wrap::Repeat), &q, mask, &mut c);
+        assert_eq!(ftp(&c), (lanes, lanes, lanes, lanes));
+    }
+
+    // Trilinear: 8, except where one level is read: magnified, integer lambda, the
+    // last level.
+    let tri = Sampler::trilinear(Wrap::Repeat);
+    assert_eq!(ftp(&counts(&tri, iso(2.25f32.exp2()))), (8, 2, 1, 1));
+    assert_eq!(
+        levels_read(&counts(&tri, iso(2.25f32.exp2()))),
+        [(2, 4), (3, 4)]
+    );
+    assert_eq!(ftp(&counts(&tri, iso(0.5))), (4, 1, 1, 1));
+    assert_eq!(ftp(&counts(&tri, iso(8.0))), (4, 1, 1, 1));
+    assert_eq!(levels_read(&counts(&tri, iso(1e6))), [(8, 4)]);
+    // Nearest filter with linear mip: 1 per level; nearest mip: one level.
+    let nl = Sampler {
+        mipmap_mode: MipmapMode::Linear,
+        ..Sampler::nearest(Wrap::Repeat)
+    };
+    assert_eq!(ftp(&counts(&nl, iso(2.25f32.exp2()))), (2, 2, 1, 1));
+    let ln = Sampler {
+        mipmap_mode: MipmapMode::Nearest,
+        ..Sampler::bilinear(Wrap::Repeat)
+    };
+    assert_eq!(ftp(&counts(&ln, iso(2.25f32.exp2()))), (4, 1, 1, 1));
+
+    // Spec aniso: N = ceil(eta) trilinear probes, 8 fetches each.
+    let axis = |major: f32, minor: f32| ([t(major), 0.0], [0.0, t(minor)]);
+    let spec = |m: f32| Sampler::anisotropic(Wrap::Repeat, AnisoMethod::Spec, m);
+    // 12 x 2.5: eta 4.8, N = 5, lambda = log2(2.5).
+    assert_eq!(ftp(&counts(&spec(16.0), axis(12.0, 2.5))), (40, 10, 5, 1));
+    assert_eq!(
+        levels_read(&counts(&spec(16.0), axis(12.0, 2.5))),
+        [(1, 20), (2, 20)]
+    );
+    // Limit 2: N = 2, lambda = log2(6).
+    assert_eq!(ftp(&counts(&spec(2.0), axis(12.0, 2.5))), (16, 4, 2, 1));
+    // 16 x 4: N = 4 at the integer lambda 2: 4 per probe.
+    assert_eq!(ftp(&counts(&spec(16.0), axis(16.0, 4.0))), (16, 4, 4, 1));
+    // Random axis-aligned footprints, major along x or y.
+    for _ in 0..300 {
+        let major = rng.range(16.0, 40.0) as f32;
+        let minor = major / rng.range(1.0, 20.0) as f32;
+        let max_aniso = rng.range(1.5, 16.0) as f32;
+        let eta = (major / minor).min(max_aniso);
+        let n = eta.ceil() as u64;
+        let lambda = (major / eta).log2();
+        // Skip fractions that quantise to 0 (one level read) or nearly 1.
+        let f = lambda - lambda.floor();
+        if !(2.0 / 256.0..=1.0 - 1e-3).contains(&f) {
+            continue;
+        }
+        let (ddx, ddy) = axis(major, minor);
+        let (ddx, ddy) = if rng.chance(0.5) {
+            (ddx, ddy)
+        } else {
+            ([0.0, t(minor)], [t(major), 0.0])
+        };
+        let c = counts(&spec(max_aniso), (ddx, ddy));
+        assert_eq!(
+            ftp(&c),
+            (8 * n, 2 * n, n, 1),
+            "{major} x {minor} limit {max_aniso}"
+        );
+    }
+
+    // Feline: N = round(2a/b - 1) capped by max aniso, 8 per probe.
+    let feline = |m: f32| Sampler::anisotropic(Wrap::Repeat, AnisoMethod::Feline, m);
+    // 12 x 2.5: 2a/b - 1 = 8.6 -> 9 probes at lambda log2(2.5).
+    assert_eq!(ftp(&counts(&feline(16.0), axis(12.0, 2.5))), (72, 18, 9, 1));
+    // Limit 4: 4 probes, b lengthened to 2a/(N+1) = 4.8, lambda log2(4.8).
+    assert_eq!(ftp(&counts(&feline(4.0), axis(12.0, 2.5))), (32, 8, 4, 1));
+    assert_eq!(
+        levels_read(&counts(&feline(4.0), axis(12.0, 2.5))),
+        [(2, 16), (3, 16)]
+    );
+    for _ in 0..300 {
+        let a = rng.range(2.0, 40.0) as f32;
+        let b = a / rng.range(1.0, 20.0) as f32;
+        let b = b.max(1.0);
+        let max_aniso = rng.range(1.0, 16.0) as f32;
+        let wanted = 2.0 * a / b - 1.0;
+        let n = (wanted.round() as u32).clamp(1, max_aniso as u32);
+        let b_used = if (n as f32) < wanted {
+            2.0 * a / (n + 1) as f32
+        } else {
+            b
+        };
+        let lambda = b_used.log2();
+        let f = lambda - lambda.floor();
+        if !(2.0 / 256.0..=1.0 - 1e-3).contains(&f) || (wanted - wanted.floor() - 0.5).abs() < 1e-3
+        {
+            continue;
+        }
+        let c = counts(&feline(max_aniso.max(1.0001)), axis(a, b));
+        let n = u64::from(n);
+        assert_eq!(ftp(&c), (8 * n, 2 * n, n, 1), "{a} x {b} limit {max_aniso}");
+    }
+
+    // EWA with a zero footprint at a texel centre: the reconstruction disc holds one
+    // texel, returned exactly.
+    let ewa = Sampler::anisotropic(Wrap::Repeat, AnisoMethod::Ewa, 16.0);
+    let mut c = FetchCounters::default();
+    let r = sample_grad(
+        &tex,
+        &ewa,
+        10.5 / 256.0,
+        20.5 / 256.0,
+        [0.0; 2],
+        [0.0; 2],
+        &mut c,
+    );
+    assert_eq!((c.texel_fetches, c.probes), (1, 1));
+    assert_eq!(r.to_array(), unorm(tex.texel(10, 20)));
+
+    // Border texels are not fetches.
+    let small = noise_texture(4, 4, Format::Rgba8Unorm, &mut rng);
+    let border = Sampler::bilinear(Wrap::ClampToBorder);
+    let mut c = FetchCounters::default();
+    let _ = sample_lod(&small, &border, -0.5, 0.5, 0.0, &mut c);
+    assert_eq!((c.texel_fetches, c.border_texels), (0, 4));
+    let mut c = FetchCounters::default();
+    // u = 0: texels -1 (border) and 0; v = 2.5: rows 2 (and 3 with weight 0).
+    let _ = sample_lod(&small, &border, 0.0, 0.625, 0.0, &mut c);
+    assert_eq!((c.texel_fetches, c.border_texels), (2, 2));
+    let mut c = FetchCounters::default();
+    let _ = sample_lod(
+        &small,
+        &Sampler::nearest(Wrap::ClampToBorder),
+        1.5,
+        0.5,
+        0.0,
+        &mut c,
+    );
+    assert_eq!((c.texel_fetches, c.border_texels), (0, 1));
+}
+
+#[test]
+fn levels_are_built_lazily() {
+    let mut rng = Rng::new(16);
+    let fresh = |rng: &mut Rng| noise_texture(256, 256, Format::Rgba8Unorm, rng);
+    let tri = Sampler::trilinear(Wrap::Repeat);
+    let d = |texels: f32| texels / 256.0;
+    // Magnified: nothing built.
+    let tex = fresh(&mut rng);
+    assert_eq!(tex.levels_built(), 1);
+    let _ = sample_grad(
+        &tex,
+        &tri,
+        0.5,
+        0.5,
+        [d(0.5), 0.0],
+        [0.0, d(0.5)],
+        &mut NoCounters,
+    );
+    assert_eq!(tex.levels_built(), 1);
+    // lambda = 2.5 trilinear: levels 2 and 3, so 1..=3 are built.
+    let x = d(2.5f32.exp2());
+    let _ = sample_grad(&tex, &tri, 0.5, 0.5, [x, 0.0], [0.0, x], &mut NoCounters);
+    assert_eq!(tex.levels_built(), 4);
+    let _ = sample_grad(&tex, &tri, 0.1, 0.9, [x, 0.0], [0.0, x], &mut NoCounters);
+    assert_eq!(tex.levels_built(), 4);
+    // Integer lambda 5 reads level 5 only (6 is not built).
+    let _ = sample_lod(&tex, &tri, 0.5, 0.5, 5.0, &mut NoCounters);
+    assert_eq!(tex.levels_built(), 6);
+    // No mipmaps: never built, however minified.
+    let tex = fresh(&mut rng);
+    for smp in [
+        Sampler::bilinear(Wrap::Repeat),
+        Sampler::nearest(Wrap::MirroredRepeat),
+    ] {
+        let _ = sample_grad(
+            &tex,
+            &smp,
+            0.5,
+            0.5,
+            [1.0, 0.0],
+            [0.0, 1.0],
+            &mut NoCounters,
+        );
+        let _ = sample_lod(&tex, &smp, 0.5, 0.5, 7.0, &mut NoCounters);
+    }
+    assert_eq!(tex.levels_built(), 1);
+    // A quad minified to lambda 5.5: up to level 6.
+    let x = d(5.5f32.exp2());
+    let q = QuadCoords::new([0.2, 0.2 + x, 0.2, 0.2 + x], [0.3, 0.3, 0.3 + x, 0.3 + x]);
+    let _ = sample_quad(&tex, &tri, &q, 0b1111, &mut NoCounters);
+    assert_eq!(tex.levels_built(), 7);
+    // The last level.
+    let _ = sample_lod(&tex, &tri, 0.5, 0.5, 100.0, &mut NoCounters);
+    assert_eq!(tex.levels_built(), tex.level_count());
+}
+
+// ---------------------------------------------------------------------------------
+// Pyramids
+// ---------------------------------------------------------------------------------
+
+/// Mesa's glGenerateMipmap rule, computed here: `h(h(a, b), h(c, d))` with
+/// `h(p, q) = (p + q + 1) >> 1`, `a, b` from row `2y`, `c, d` from row `2y + 1`; an axis
+/// of one texel reuses its texel.
+fn mesa_next(prev: &[u8], w: u32, h: u32) -> (Vec<u8>, u32, u32) {
+    let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
+    let hh = |p: u8, q: u8| ((u16::from(p) + u16::from(q) + 1) >> 1) as u8;
+    let at = |x: u32, y: u32, c: usize| prev[((y * w + x) * 4) as usize + c];
+    let mut out = Vec::with_capacity((nw * nh * 4) as usize);
+    for y in 0..nh {
+        let (y0, y1) = if h == 1 { (0, 0) } else { (2 * y, 2 * y + 1) };
+        for x in 0..nw {
+            let (x0, x1) = if w == 1 { (0, 0) } else { (2 * x, 2 * x + 1) };
+            for c in 0..4 {
+                out.push(hh(
+                    hh(at(x0, y0, c), at(x1, y0, c)),
+                    hh(at(x0, y1, c), at(x1, y1, c)),
+                ));
+            }
+        }
+    }
+    (out, nw, nh)
+}
+
+fn assert_mesa_pyramid(tex: &Texture) {
+    let (mut data, mut w, mut h) = (tex.as_bytes().to_vec(), tex.width(), tex.height());
+    for n in 1..tex.level_count() {
+        (data, w, h) = mesa_next(&data, w, h);
+        let lvl = tex.level(n);
+        assert_eq!((lvl.width(), lvl.height()), (w, h), "level {n} size");
+        assert!(
+            lvl.bytes() == Some(&data[..]),
+            "{tex:?}: level {n} differs from Mesa's rule"
+        );
+    }
+    assert_eq!((w, h), (1, 1));
+}
+
+#[test]
+fn box_pyramid_matches_mesa_bit_for_bit() {
+    let checker = scenes::checker_texture();
+    assert_eq!(checker.level_count(), 11);
+    assert_mesa_pyramid(&checker);
+    let mut rng = Rng::new(17);
+    for (w, h) in [
+        (2, 2),
+        (16, 16),
+        (256, 256),
+        (64, 8),
+        (8, 64),
+        (1, 32),
+        (128, 1),
+        (512, 2),
+    ] {
+        let tex = noise_texture(w, h, Format::Rgba8Unorm, &mut rng);
+        assert_mesa_pyramid(&tex);
+    }
+    // The rule differs from the symmetric box `(a + b + c + d + 2) >> 2` at the
+    // checker's level 6 (so the test can tell them apart).
+    let sym = |a: u8, b: u8, c: u8, d: u8| {
+        ((u16::from(a) + u16::from(b) + u16::from(c) + u16::from(d) + 2) >> 2) as u8
+    };
+    let lvl6: Vec<u8> = checker.level(6).bytes().unwrap().to_vec();
+    let l5 = checker.level(5);
+    let b5 = l5.bytes().unwrap();
+    let w5 = l5.width();
+    let at = |x: u32, y: u32, c: usize| b5[((y * w5 + x) * 4) as usize + c];
+    let differs = (0..lvl6.len()).any(|i| {
+        let (p, c) = ((i / 4) as u32, i % 4);
+        let (x, y) = (p % (w5 / 2), p / (w5 / 2));
+        sym(
+            at(2 * x, 2 * y, c),
+            at(2 * x + 1, 2 * y, c),
+            at(2 * x, 2 * y + 1, c),
+            at(2 * x + 1, 2 * y + 1, c),
+        ) != lvl6[i]
+    });
+    assert!(
+        differs,
+        "level 6 of the checker is where Mesa's rule and the symmetric box part"
+    );
+}
+
+/// How far the box pyramid of a linear ramp `(x + 1/2) / w0` may depart from the
+/// centred ramp at level `n`.
+///
+/// Halving an odd axis `m = 2k + 1` to `k` texels weighs source texels `2o, 2o+1, 2o+2`
+/// by their overlaps `((k - o), k, (o + 1)) / m`; their centroid is
+/// `((4o + 2)(k + 1) + 1/2) / m`, off the footprint centre `(o + 1/2) m / k` by
+/// `(k - 2o - 1) / (2 k m)`, at most `1/20` of a source texel (at `k = 2`, `o = 0`), and
+/// zero on average (the level is not shifted, its edge texels are pulled inwards).
+/// On a ramp of slope `1 / w_j` per texel that is at most `0.05 / w_j` per odd halving;
+/// even halvings are exactly centred; errors already present are averaged, not grown.
+fn odd_box_bound(w0: u32, n: u32) -> f32 {
+    let (mut e, mut w) = (0.0, w0);
+    for _ in 0..n {
+        if w % 2 == 1 && w > 1 {
+            e += 0.05 / w as f32;
+        }
+        w = (w / 2).max(1);
+    }
+    e
+}
+
+#[test]
+fn npot_pyramids_halve_with_floor_and_are_not_shifted() {
+    for (w, h) in [
+        (300u32, 5u32),
+        (37, 23),
+        (7, 1),
+        (1, 9),
+        (5, 5),
+        (13, 6),
+        (1000, 3),
+    ] {
+        // Float: R = (x + 1/2) / w, G = (y + 1/2) / h, so every level must hold the
+        // same linear function of its own texel centres.
+        let data: Vec<f32> = (0..w * h)
+            .flat_map(|i| {
+                let (x, y) = (i % w, i / w);
+                [
+                    (x as f32 + 0.5) / w as f32,
+                    (y as f32 + 0.5) / h as f32,
+                    0.25,
+                    1.0,
+                ]
+            })
+            .collect();
+        let tex = Texture::from_rgba32f(w, h, data).unwrap();
+        let levels = 32 - w.max(h).leading_zeros();
+        assert_eq!(tex.level_count(), levels, "{w}x{h}");
+        for n in 0..levels {
+            let lvl = tex.level(n);
+            let (lw, lh) = ((w >> n).max(1), (h >> n).max(1));
+            assert_eq!((lvl.width(), lvl.height()), (lw, lh), "{w}x{h} level {n}");
+            let f = lvl.floats().unwrap();
+            for y in 0..lh {
+                for x in 0..lw {
+                    let i = ((y * lw + x) * 4) as usize;
+                    let (rx, ry) = ((x as f32 + 0.5) / lw as f32, (y as f32 + 0.5) / lh as f32);
+                    let (ex, ey) = (odd_box_bound(w, n) + 1e-5, odd_box_bound(h, n) + 1e-5);
+                    assert!(
+                        (f[i] - rx).abs() <= ex,
+                        "{w}x{h} level {n} ({x}, {y}): R {} vs {rx}",
+                        f[i]
+                    );
+                    assert!(
+                        (f[i + 1] - ry).abs() <= ey,
+                        "{w}x{h} level {n} ({x}, {y}): G {} vs {ry}",
+                        f[i + 1]
+                    );
+                    assert_eq!(&f[i + 2..i + 4], &[0.25, 1.0]);
+                }
+            }
+        }
+        assert_eq!(
+            (
+                tex.level(levels - 1).width(),
+                tex.level(levels - 1).height()
+            ),
+            (1, 1)
+        );
+        // UNORM8: the same ramps within rounding (each level may add half a step of
+        // rounding and Mesa's rule up to 3/4 of a step of upward bias) and the odd-box
+        // bound.
+        let tex = Texture::from_fn(w, h, |x, y| {
+            [
+                (255.0 * (x as f32 + 0.5) / w as f32).round() as u8,
+                (255.0 * (y as f32 + 0.5) / h as f32).round() as u8,
+                9,
+                255,
+            ]
+        })
+        .unwrap();
+        for n in 0..levels {
+            let lvl = tex.level(n);
+            let (lw, lh) = (lvl.width(), lvl.height());
+            let b = lvl.bytes().unwrap();
+            let tol = 0.5 + 1.25 * n as f32;
+            for y in 0..lh {
+                for x in 0..lw {
+                    let i = ((y * lw + x) * 4) as usize;
+                    let rx = 255.0 * (x as f32 + 0.5) / lw as f32;
+                    let ry = 255.0 * (y as f32 + 0.5) / lh as f32;
+                    let (tx, ty) = (
+                        tol + 255.0 * odd_box_bound(w, n),
+                        tol + 255.0 * odd_box_bound(h, n),
+                    );
+                    assert!(
+                        (f32::from(b[i]) - rx).abs() <= tx,
+                        "{w}x{h} level {n} ({x}, {y}): R {} vs {rx}",
+                        b[i]
+                    );
+                    assert!(
+                        (f32::from(b[i + 1]) - ry).abs() <= ty,
+                        "{w}x{h} level {n} ({x}, {y}): G {} vs {ry}",
+                        b[i + 1]
+                    );
+                    assert_eq!(&b[i + 2..i + 4], &[9, 255]);
+                }
+            }
+        }
+    }
+}
