@@ -298,17 +298,17 @@ fn run_combination(mag: Filter, min: Filter, mip: MipmapMode, n: usize, seed: u6
                 };
                 let mask = (rng.below(15) + 1) as u8;
                 let r = sample_quad(tex, &smp, &q, mask, &mut NoCounters);
-                for lane in 0..4 {
+                for (lane, &rl) in r.iter().enumerate() {
                     if mask >> lane & 1 == 1 {
                         let l = Lookup {
                             s: q.s[lane],
                             t: q.t[lane],
                             lod: grad,
                         };
-                        check(l, r[lane], v);
+                        check(l, rl, v);
                         lookups += 1;
                     } else {
-                        assert_eq!(r[lane], Vec4::ZERO, "dead lane");
+                        assert_eq!(rl, Vec4::ZERO, "dead lane");
                     }
                 }
             }

@@ -204,9 +204,9 @@ impl ColorBox {
 
     /// Grows the box to hold `c`.
     pub fn add(&mut self, c: Rgba) {
-        for ch in 0..4 {
-            self.lo[ch] = self.lo[ch].min(c[ch]);
-            self.hi[ch] = self.hi[ch].max(c[ch]);
+        for ((lo, hi), v) in self.lo.iter_mut().zip(&mut self.hi).zip(c) {
+            *lo = lo.min(v);
+            *hi = hi.max(v);
         }
     }
 
@@ -723,7 +723,7 @@ impl<'a> Verifier<'a> {
     /// # Errors
     ///
     /// A [`Rejection`] if no configuration reproduces `result`.
-    pub fn verify(&mut self, lookup: &Lookup, result: [f32; 4]) -> Result<(), Rejection> {
+    pub fn verify(&mut self, lookup: &Lookup, result: [f32; 4]) -> Result<(), Box<Rejection>> {
         let r = result.map(f64::from);
         let thr = self.threshold(&r);
         let mut hull = ColorBox::EMPTY;
@@ -755,12 +755,12 @@ impl<'a> Verifier<'a> {
                 }
             }
         }
-        Err(Rejection {
+        Err(Box::new(Rejection {
             result: r,
             threshold: thr,
             lod: self.lod_range(lookup),
             hull,
-        })
+        }))
     }
 
     /// The levels the sampler's LOD clamps allow: `base + floor(clamp(min_lod, 0, q))`
@@ -799,7 +799,7 @@ impl<'a> Verifier<'a> {
     /// # Errors
     ///
     /// A [`Rejection`] (with the LOD range of the sampler's clamps) if it does not.
-    pub fn verify_hull(&mut self, result: [f32; 4]) -> Result<(), Rejection> {
+    pub fn verify_hull(&mut self, result: [f32; 4]) -> Result<(), Box<Rejection>> {
         let r = result.map(f64::from);
         let thr = self.threshold(&r);
         let (lo, hi) = self.allowed_levels();
@@ -814,12 +814,12 @@ impl<'a> Verifier<'a> {
         if hull.contains(&r, &thr) {
             Ok(())
         } else {
-            Err(Rejection {
+            Err(Box::new(Rejection {
                 result: r,
                 threshold: thr,
                 lod: (f64::from(lo), f64::from(hi)),
                 hull,
-            })
+            }))
         }
     }
 }
