@@ -1598,3 +1598,212 @@ fn npot_pyramids_halve_with_floor_and_are_not_shifted() {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------
+// The verifier's own rules
+// ---------------------------------------------------------------------------------
+
+#[test]
+fn both_nearest_mip_roundings_and_both_filter_branches_are_admissible() {
+    let mut rng = Rng::new(18);
+    let tex = noise_texture(64, 64, Format::Rgba8Unorm, &mut rng);
+    let near = Sampler {
+        mipmap_mode: MipmapMode::Nearest,
+        ..Sampler::bilinear(Wrap::Repeat)
+    };
+    let mut v = Verifier::new(&tex, near, Precision::strict());
+    let mut distinct = 0;
+    for _ in 0..300 {
+        let (s, t) = (rng.unit() as f32, rng.unit() as f32);
+        // d' = 1.5: level 1 (ceil(d' + 1/2) - 1) and level 2 (floor(d' + 1/2)) both pass.
+        let l = Lookup {
+            s,
+            t,
+            lod: LookupLod::Explicit(1.5),
+        };
+        let at1 = sample_lod(&tex, &near, s, t, 1.2, &mut NoCounters).to_array();
+        let at2 = sample_lod(&tex, &near, s, t, 1.8, &mut NoCounters).to_array();
+        assert!(v.verify(&l, at1).is_ok() && v.verify(&l, at2).is_ok());
+        // d' = 1.2: only level 1.
+        let l = Lookup {
+            s,
+            t,
+            lod: LookupLod::Explicit(1.2),
+        };
+        if max_diff(at1, at2) > FAR {
+            assert!(v.verify(&l, at2).is_err());
+            distinct += 1;
+        }
+    }
+    assert!(distinct > 200);
+    // lambda = 0: magnified (mag filter) or minified (min filter) both pass; at
+    // lambda = 0.5 only the min filter.
+    let smp = Sampler {
+        min_lod: -10.0,
+        ..Sampler::nearest(Wrap::Repeat).with_filters(Filter::Nearest, Filter::Linear)
+    };
+    v.set_sampler(smp);
+    let mut distinct = 0;
+    for _ in 0..300 {
+        let (s, t) = (rng.unit() as f32, rng.unit() as f32);
+        let mag = sample_lod(&tex, &smp, s, t, -1.0, &mut NoCounters).to_array();
+        let min = sample_lod(&tex, &smp, s, t, 1e-3, &mut NoCounters).to_array();
+        let l = Lookup {
+            s,
+            t,
+            lod: LookupLod::Explicit(0.0),
+        };
+        assert!(v.verify(&l, mag).is_ok() && v.verify(&l, min).is_ok());
+        let l = Lookup {
+            s,
+            t,
+            lod: LookupLod::Explicit(0.5),
+        };
+        if max_diff(mag, min) > FAR {
+            assert!(v.verify(&l, mag).is_err());
+            let l = Lookup {
+                s,
+                t,
+                lod: LookupLod::Explicit(-0.5),
+            };
+            assert!(v.verify(&l, min).is_err());
+            distinct += 1;
+        }
+    }
+    assert!(distinct > 200);
+}
+
+#[test]
+fn spec_lod_model_accepts_every_formula_and_the_formula_model_tells_them_apart() {
+    let mut rng = Rng::new(19);
+    let tex = noise_texture(256, 256, Format::Rgba8Unorm, &mut rng);
+    let spec = Precision::conformance();
+    let mut told_apart = 0;
+    for _ in 0..3000 {
+        let made = rng.pick(&FORMULAS);
+        let checked = rng.pick(&FORMULAS);
+        let smp = Sampler {
+            lod_formula: made,
+            ..Sampler::trilinear(Wrap::Repeat)
+        };
+        let (s, t) = (rng.unit() as f32, rng.unit() as f32);
+        // Rotated, anisotropic footprints, where the formulas differ most.
+        let (rho, a) = (2f64.powf(rng.range(0.5, 6.0)), rng.range(0.0, 6.3));
+        let minor = rho / rng.range(1.0, 4.0);
+        let ddx = [
+            (rho * a.cos() / 256.0) as f32,
+            (rho * a.sin() / 256.0) as f32,
+        ];
+        let ddy = [
+            (-minor * a.sin() / 256.0) as f32,
+            (minor * a.cos() / 256.0) as f32,
+        ];
+        let r = sample_grad(&tex, &smp, s, t, ddx, ddy, &mut NoCounters).to_array();
+        let l = Lookup {
+            s,
+            t,
+            lod: LookupLod::Gradients { ddx, ddy },
+        };
+        let other = Sampler {
+            lod_formula: checked,
+            ..smp
+        };
+        let mut v = Verifier::new(&tex, other, spec);
+        assert!(
+            v.verify(&l, r).is_ok(),
+            "{made:?} result under the spec range"
+        );
+        v.set_precision(Precision::strict());
+        if v.verify(&l, r).is_err() {
+            assert_ne!(made, checked);
+            told_apart += 1;
+        }
+    }
+    assert!(told_apart > 300, "{told_apart}");
+}
+
+/// An `f32` from a mix of ordinary, extreme and non-finite values.
+fn wild(rng: &mut Rng) -> f32 {
+    match rng.below(8) {
+        0 => f32::NAN,
+        1 => {
+            if rng.chance(0.5) {
+                f32::INFINITY
+            } else {
+                f32::NEG_INFINITY
+            }
+        }
+        2 => f32::from_bits(rng.next() as u32),
+        3 => {
+            if rng.chance(0.5) {
+                f32::MAX
+            } else {
+                -f32::MIN_POSITIVE
+            }
+        }
+        4 => 0.0,
+        _ => rng.range(-4.0, 4.0) as f32,
+    }
+}
+
+#[test]
+fn no_input_panics_the_unit_or_the_verifier() {
+    let mut rng = Rng::new(20);
+    let pool = texture_pool(&mut rng);
+    for i in 0..30_000 {
+        let tex = &pool[rng.below(pool.len() as u64) as usize];
+        let (mag, min, mip) = (rng.pick(&FILTERS), rng.pick(&FILTERS), rng.pick(&MIPS));
+        let mut smp = random_sampler(&mut rng, mag, min, mip, 20);
+        if rng.chance(0.5) {
+            smp.lod_bias = wild(&mut rng);
+            smp.min_lod = wild(&mut rng);
+            smp.max_lod = wild(&mut rng);
+            smp.base_level = rng.pick(&[0, 1, 5, u32::MAX]);
+            smp.sub_texel_bits = rng.pick(&[0, 8, 9, 255]);
+            smp.mipmap_bits = rng.pick(&[0, 8, 9, 255]);
+            smp.border = BorderColor::Custom([wild(&mut rng), 0.5, 2.0, -1.0]);
+        }
+        if rng.chance(0.5) {
+            smp.max_anisotropy = if rng.chance(0.3) {
+                wild(&mut rng)
+            } else {
+                rng.range(1.0, 100.0) as f32
+            };
+            smp.aniso = rng.pick(&[AnisoMethod::Spec, AnisoMethod::Feline, AnisoMethod::Ewa]);
+            // Keep EWA's loop bounded in time: its box is capped, but not its count.
+            if smp.aniso == AnisoMethod::Ewa && i % 4 != 0 {
+                smp.max_anisotropy = 1.0;
+            }
+        }
+        let (s, t) = (wild(&mut rng), wild(&mut rng));
+        let ddx = [wild(&mut rng), wild(&mut rng)];
+        let ddy = [wild(&mut rng), wild(&mut rng)];
+        let lod = wild(&mut rng);
+        let mut c = FetchCounters::default();
+        let r1 = sample_grad(tex, &smp, s, t, ddx, ddy, &mut c);
+        let r2 = sample_lod(tex, &smp, s, t, lod, &mut c);
+        let q = QuadCoords::new(
+            [s, ddx[0], ddy[0], wild(&mut rng)],
+            [t, ddx[1], ddy[1], wild(&mut rng)],
+        );
+        let _ = sample_quad(tex, &smp, &q, 0b1111, &mut c);
+        let mut v = Verifier::new(tex, smp, Precision::strict());
+        let _ = v.verify(
+            &Lookup {
+                s,
+                t,
+                lod: LookupLod::Gradients { ddx, ddy },
+            },
+            r1.to_array(),
+        );
+        let _ = v.verify(
+            &Lookup {
+                s,
+                t,
+                lod: LookupLod::Explicit(lod),
+            },
+            r2.to_array(),
+        );
+        let _ = v.verify_hull(r1.to_array());
+    }
+}
