@@ -17,7 +17,12 @@
 //!    scale factor is widened by the floating-point error of
 //!    [`Precision::derivative_bits`], its `log2` by `e_lod = 2^-lod_bits`; then the
 //!    bias (clamped to `±MAX_LOD_BIAS`) is added and the result clamped to
-//!    `[min_lod, max(max_lod, min_lod)]`, widened by `e_lod` again.
+//!    `[min_lod, max(max_lod, min_lod)]` (the spec leaves `min_lod > max_lod`
+//!    undefined; texrast raises `max_lod`, and so does the verifier), widened by
+//!    `e_lod` again. [`LodModel::Spec`] is sound for every [`LodFormula`]: `Length` and
+//!    `MaxAbs` are within the spec's bounds by construction, and the ellipse's major
+//!    axis (the largest singular value of `J`) is at least the largest column norm of
+//!    `J` and at most `sqrt(|col_x|^2 + |col_y|^2) <= sqrt(2) max(|col_x|, |col_y|)`.
 //! 2. **Both filter branches near `lambda = 0`**: the magnification branch (mag filter,
 //!    base level) if `lo <= 0`, the minification branch (min filter) if `hi > 0`.
 //! 3. **Levels** of the minification branch, with `d' = base + clamp(lambda, 0, q)`:
@@ -49,7 +54,9 @@
 //! texels) the verifier falls back to the hull of every texel the 2x2 footprint can
 //! touch: `f` is a convex combination of those, so the bound stays sound.
 //!
-//! *Nearest.* Each candidate texel is a separate point; the result must match one.
+//! *Nearest.* Each candidate texel is a separate point; the result must match one (up to
+//! 64 candidates; more, which only happens when `f32` coordinates cannot locate a texel,
+//! are merged into their hull).
 //!
 //! *Level blend.* With per-level sets `A` and `B` (boxes; points are degenerate boxes)
 //! the blend `(1 - d) a + d b` over `a in A`, `b in B` spans, per channel, exactly
@@ -60,7 +67,8 @@
 //! rescued by a different fraction per channel); the texel coordinates are treated per
 //! channel independently, which only enlarges the set (sound).
 //!
-//! *Colour threshold* ([`Precision`]): 8-bit formats `unorm_threshold` (default a bit
+//! *Colour threshold* ([`Precision`], in linear units, since the unit returns linear
+//! colours for sRGB too): 8-bit formats `unorm_threshold` (default a bit
 //! over one step, `1/255 + 2^-16`, covering the 8-bit rounding of a render target and
 //! the `f32` arithmetic); `Rgba32Float` `float_epsilon * max(1, |r|)` per channel.
 //!
@@ -118,6 +126,10 @@ impl Precision {
     /// Tight bounds for an `f32` texture unit: coordinates trusted to 22 bits, texel
     /// coordinates to 16 fraction bits, derivatives to 22 bits, LOD to 16 fraction bits,
     /// the sampler's own LOD formula.
+    ///
+    /// One `f32` rounding is a relative error of `2^-24`, below the `2^-22` granted to
+    /// coordinates and derivatives; `log2` of an `f32` and the bias addition stay below
+    /// `2^-18` for `|lambda| < 64`, below `2^-16`.
     #[must_use]
     pub const fn strict() -> Self {
         Self {
