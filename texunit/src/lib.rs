@@ -48,6 +48,7 @@
 pub mod address;
 pub mod counters;
 pub mod filter;
+pub mod kernel;
 pub mod lanes;
 pub mod lod;
 pub mod quad;
