@@ -1,6 +1,8 @@
 //! One frame, end to end: clip → setup → bin → tiles in parallel (raster → quads →
 //! depth test → shade → colour).
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use rayon::prelude::*;
 
 use crate::bin::{Bins, FULL_TILE, TILE_SIZE};
@@ -99,7 +101,11 @@ pub fn render<S: QuadShader<N>, const N: usize>(
     settings: &RenderSettings,
     draws: &[Draw<'_, S, N>],
 ) -> Result<Frame<S::Local>, FrameError> {
-    let (width, height) = (settings.width, settings.height);
+    render_with_progress(settings, None, draws)
+}
+
+/// Checks a target size against the fixed-point budget.
+pub(crate) fn check_size(width: u32, height: u32) -> Result<(), FrameError> {
     if width == 0 || height == 0 || width > MAX_TARGET_SIZE || height > MAX_TARGET_SIZE {
         return Err(FrameError::BadSize {
             width,
@@ -107,8 +113,23 @@ pub fn render<S: QuadShader<N>, const N: usize>(
             max: MAX_TARGET_SIZE,
         });
     }
+    Ok(())
+}
+
+/// [`render`], adding 1 to `progress` after each finished tile (a progress
+/// display can poll it; the image does not depend on it).
+///
+/// # Errors
+/// As [`render`].
+pub fn render_with_progress<S: QuadShader<N>, const N: usize>(
+    settings: &RenderSettings,
+    progress: Option<&AtomicUsize>,
+    draws: &[Draw<'_, S, N>],
+) -> Result<Frame<S::Local>, FrameError> {
+    let (width, height) = (settings.width, settings.height);
+    check_size(width, height)?;
     let mut stats = FrameStats::default();
-    let (tris, owner) = setup_draws(settings, draws, &mut stats)?;
+    let (tris, owner) = setup_draws(settings, draws, &mut stats, 0)?;
     let mut bins = Bins::new(width, height);
     for (i, t) in tris.iter().enumerate() {
         stats.bin_entries += bins.insert(i as u32, t);
@@ -139,7 +160,11 @@ pub fn render<S: QuadShader<N>, const N: usize>(
                     i,
                     (slot.y / TILE_SIZE) as usize * tiles_x + (slot.x / TILE_SIZE) as usize
                 );
-                ctx.render_tile(&bins.bins[i], &mut slot, scratch)
+                let r = ctx.render_tile(&bins.bins[i], &mut slot, scratch);
+                if let Some(p) = progress {
+                    p.fetch_add(1, Ordering::Relaxed);
+                }
+                r
             },
         )
         .reduce(
@@ -158,11 +183,14 @@ pub fn render<S: QuadShader<N>, const N: usize>(
     })
 }
 
-/// Clips and sets up every triangle of every draw, in submission order.
-fn setup_draws<S, const N: usize>(
+/// Clips and sets up every triangle of every draw, in submission order, with
+/// bounding boxes grown by `margin` sub-pixel units (displaced samples; see
+/// [`Viewport::setup_with_margin`]).
+pub(crate) fn setup_draws<S, const N: usize>(
     settings: &RenderSettings,
     draws: &[Draw<'_, S, N>],
     stats: &mut FrameStats,
+    margin: i64,
 ) -> Result<(Vec<Triangle<N>>, Vec<u32>), FrameError> {
     let vp = Viewport {
         width: settings.width,
@@ -201,7 +229,7 @@ fn setup_draws<S, const N: usize>(
                 continue;
             }
             let mut push = |tri: [&ClipVertex<N>; 3], stats: &mut FrameStats| match vp
-                .setup(tri, settings.cull)
+                .setup_with_margin(tri, settings.cull, margin)
             {
                 Ok(t) => {
                     stats.triangles_rasterized += 1;

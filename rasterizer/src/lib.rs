@@ -16,13 +16,19 @@
 //! The rasterizer does not know how texturing works: it hands each 2x2 [`quad::Quad`]
 //! (attributes of all four pixels plus a coverage mask) to a [`shader::QuadShader`].
 
+pub mod aa;
 pub mod bin;
 pub mod clip;
 pub mod fixed;
 pub mod frame;
+pub mod hash;
 pub mod interp;
+pub mod multisample;
+pub mod positions;
 pub mod quad;
 pub mod raster;
+pub mod resolve;
+pub mod sample_buffer;
 pub mod setup;
 pub mod shader;
 pub mod stats;

@@ -48,6 +48,15 @@ impl Edge {
         self.c + self.a * px + self.b * py
     }
 
+    /// Edge value at the point displaced from the centre of pixel `(px, py)` by
+    /// `(ox, oy)` sub-pixel units. Exact: the fill rule's bias in `c` applies
+    /// to every point, so displaced samples keep the top-left rule.
+    #[inline]
+    #[must_use]
+    pub fn at_offset(&self, px: i64, py: i64, ox: i64, oy: i64) -> i64 {
+        self.at(px, py) + (self.a >> SUBPIXEL_BITS) * ox + (self.b >> SUBPIXEL_BITS) * oy
+    }
+
     /// Largest value over the pixel centres of the `size`×`size` block at `(px, py)`.
     #[inline]
     #[must_use]
@@ -89,6 +98,28 @@ pub struct Triangle<const N: usize> {
     pub z: Plane,
     /// `a/w` planes, one per attribute.
     pub attrs: [Plane; N],
+}
+
+impl<const N: usize> Triangle<N> {
+    /// The triangle with every edge pushed outward far enough that each pixel
+    /// with a sample inside `self`, displaced from the pixel centre by at most
+    /// `margin` sub-pixel units per axis, has its *centre* inside the result.
+    ///
+    /// For an offset `(ox, oy)`, the edge value moves by `A·ox + B·oy` with
+    /// `A = a/2^8`, `B = b/2^8` (the per-sub-pixel steps), so adding
+    /// `(|A| + |B|)·margin` to `c` is enough. Budget: `|A|, |B| ≤ 2^30` and
+    /// `margin ≤ 2^7`, so the constant grows by at most `2^38`, far inside the
+    /// `2^61` edge-value bound of [`crate::fixed`]. The bounding box is not
+    /// changed here (see [`Viewport::setup_with_margin`]).
+    #[must_use]
+    pub fn dilated(&self, margin: i64) -> Self {
+        let mut t = *self;
+        for e in &mut t.edges {
+            let (a, b) = (e.a >> SUBPIXEL_BITS, e.b >> SUBPIXEL_BITS);
+            e.c += (a.abs() + b.abs()) * margin;
+        }
+        t
+    }
 }
 
 /// Why setup produced no triangle.
@@ -156,6 +187,22 @@ impl Viewport {
         tri: [&ClipVertex<N>; 3],
         cull: CullMode,
     ) -> Result<Triangle<N>, Rejected> {
+        self.setup_with_margin(tri, cull, 0)
+    }
+
+    /// [`Self::setup`] for samples displaced from the pixel centres by at most
+    /// `margin` sub-pixel units per axis: the bounding box (and the emptiness
+    /// test) grows by `margin` on every side, so a triangle that covers only a
+    /// displaced sample is kept. `margin = 0` is exactly [`Self::setup`].
+    ///
+    /// # Errors
+    /// As [`Self::setup`].
+    pub fn setup_with_margin<const N: usize>(
+        &self,
+        tri: [&ClipVertex<N>; 3],
+        cull: CullMode,
+        margin: i64,
+    ) -> Result<Triangle<N>, Rejected> {
         let mut w = tri.map(|v| self.window(v));
         let mut attrs = tri.map(|v| v.attrs);
         let [a, b, c] = w.map(|v| v.fixed);
@@ -179,7 +226,7 @@ impl Viewport {
             edge(w[1].fixed, w[2].fixed),
             edge(w[2].fixed, w[0].fixed),
         ];
-        let bbox = self.bbox(&w).ok_or(Rejected::Empty)?;
+        let bbox = self.bbox(&w, margin).ok_or(Rejected::Empty)?;
 
         let pos = w.map(|v| v.pos);
         let snapped = w.map(|v| {
@@ -205,19 +252,20 @@ impl Viewport {
     }
 
     /// Pixels whose centres lie inside the snapped bounding box, clipped to the viewport.
-    fn bbox(&self, w: &[Window; 3]) -> Option<Rect> {
+    /// With `margin > 0`, pixels whose centres are within `margin` of the box.
+    fn bbox(&self, w: &[Window; 3], margin: i64) -> Option<Rect> {
         let xs = w.map(|v| v.fixed[0]);
         let ys = w.map(|v| v.fixed[1]);
-        let (minx, maxx) = (xs.iter().min()?, xs.iter().max()?);
-        let (miny, maxy) = (ys.iter().min()?, ys.iter().max()?);
+        let (minx, maxx) = (*xs.iter().min()? - margin, *xs.iter().max()? + margin);
+        let (miny, maxy) = (*ys.iter().min()? - margin, *ys.iter().max()? + margin);
         // Centre of pixel k is k·256 + 128: first k with centre >= min, last with <= max.
         let first = |m: i64| (m - SUBPIXEL_HALF + SUBPIXEL_ONE - 1).div_euclid(SUBPIXEL_ONE);
         let last = |m: i64| (m - SUBPIXEL_HALF).div_euclid(SUBPIXEL_ONE);
         let r = Rect {
-            x0: first(*minx).max(0),
-            y0: first(*miny).max(0),
-            x1: last(*maxx).min(i64::from(self.width) - 1),
-            y1: last(*maxy).min(i64::from(self.height) - 1),
+            x0: first(minx).max(0),
+            y0: first(miny).max(0),
+            x1: last(maxx).min(i64::from(self.width) - 1),
+            y1: last(maxy).min(i64::from(self.height) - 1),
         };
         (r.x0 <= r.x1 && r.y0 <= r.y1).then_some(r)
     }

@@ -30,6 +30,26 @@ impl Target {
         }
     }
 
+    /// A target holding `pixels` (row-major, row 0 first).
+    ///
+    /// # Panics
+    /// When `pixels.len() != width · height` (a caller bug, not user input).
+    #[must_use]
+    pub fn from_pixels(width: u32, height: u32, pixels: Vec<[u8; 4]>) -> Self {
+        assert_eq!(pixels.len(), width as usize * height as usize);
+        Self {
+            width,
+            height,
+            pixels,
+        }
+    }
+
+    /// The pixels, row-major, row 0 first, by value.
+    #[must_use]
+    pub fn into_pixels(self) -> Vec<[u8; 4]> {
+        self.pixels
+    }
+
     /// Width in pixels.
     #[must_use]
     pub fn width(&self) -> u32 {

@@ -1,0 +1,569 @@
+//! The resolve: reconstruct output pixels from a sample buffer with a 1-D
+//! reconstruction kernel ([`texunit::kernel::Kernel1d`]) used as a tensor
+//! product `k(x)·k(y)`.
+//!
+//! * Supersampled grids ([`resolve_grid`]) are filtered separably: each sample
+//!   row is filtered horizontally into f32, then output rows combine those
+//!   vertically. Sample `s` of an axis sits at `s + ½` sample units and output
+//!   pixel `o` at `(o + ½)·K`, so a tap's distance is `(s + ½)/K − (o + ½)`
+//!   output pixels. Jittered samples are weighted by their stratum, not their
+//!   displaced position: that keeps the filter separable and periodic.
+//! * MSAA buffers ([`resolve_pixels`]) have N samples per pixel at fixed
+//!   offsets; each output pixel gathers the samples of every neighbour pixel
+//!   within the kernel's support with weights `k(dx + ox)·k(dy + oy)`.
+//!
+//! Filters wider than a pixel gather from neighbouring pixels. Taps outside the
+//! image are dropped and the weights of the remaining ones are normalised per
+//! output pixel, so a constant image stays constant under every filter.
+//! Negative lobes (Mitchell with C > 0, Lanczos) can overshoot: the *output* is
+//! clamped to [0, 1], never the weights.
+//!
+//! Colour: the target is linear UNORM, so samples are filtered as stored by
+//! default ([`Encoding::Linear`]). For an sRGB-encoded target
+//! ([`Encoding::Srgb`]) samples are decoded to linear light, filtered, and
+//! encoded again; alpha is always linear.
+
+use glam::Vec4;
+use rayon::prelude::*;
+use texunit::kernel::{Kernel1d, KernelError};
+
+use crate::sample_buffer::SampleBuffer;
+use crate::shader::to_rgba8;
+use crate::target::Target;
+
+/// How sample bytes encode colour.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Encoding {
+    /// Linear UNORM: `byte / 255` (today's target).
+    #[default]
+    Linear,
+    /// sRGB-encoded RGB (IEC 61966-2-1), linear alpha.
+    Srgb,
+}
+
+/// Invalid resolve input.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ResolveError {
+    /// The kernel's parameters are invalid.
+    #[error(transparent)]
+    Kernel(#[from] KernelError),
+    /// The sample buffer does not have the shape the resolve needs.
+    #[error("sample buffer {width}x{height}x{samples} does not fit a {out_w}x{out_h} output")]
+    Shape {
+        /// Buffer width (cells).
+        width: u32,
+        /// Buffer height (cells).
+        height: u32,
+        /// Samples per cell.
+        samples: usize,
+        /// Requested output width.
+        out_w: u32,
+        /// Requested output height.
+        out_h: u32,
+    },
+}
+
+/// The sRGB transfer function, encoded → linear.
+#[must_use]
+pub fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.040_45 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// The sRGB transfer function, linear → encoded (input clamped to [0, 1]).
+#[must_use]
+pub fn linear_to_srgb(l: f32) -> f32 {
+    let l = l.clamp(0.0, 1.0);
+    if l <= 0.003_130_8 {
+        12.92 * l
+    } else {
+        1.055 * l.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// Byte → filter-space value, one table per channel kind.
+struct Decode {
+    rgb: [f32; 256],
+    alpha: [f32; 256],
+    encoding: Encoding,
+}
+
+impl Decode {
+    fn new(encoding: Encoding) -> Self {
+        let alpha = std::array::from_fn(|i| i as f32 / 255.0);
+        let rgb = match encoding {
+            Encoding::Linear => alpha,
+            Encoding::Srgb => std::array::from_fn(|i| srgb_to_linear(i as f32 / 255.0)),
+        };
+        Self {
+            rgb,
+            alpha,
+            encoding,
+        }
+    }
+
+    #[inline]
+    fn get(&self, p: [u8; 4]) -> Vec4 {
+        Vec4::new(
+            self.rgb[p[0] as usize],
+            self.rgb[p[1] as usize],
+            self.rgb[p[2] as usize],
+            self.alpha[p[3] as usize],
+        )
+    }
+
+    /// Filter-space value → byte: clamped to [0, 1], rounded to nearest.
+    #[inline]
+    fn put(&self, v: Vec4) -> [u8; 4] {
+        match self.encoding {
+            Encoding::Linear => to_rgba8(v),
+            Encoding::Srgb => {
+                let nan0 = |x: f32| if x.is_nan() { 0.0 } else { x };
+                to_rgba8(Vec4::new(
+                    linear_to_srgb(nan0(v.x)),
+                    linear_to_srgb(nan0(v.y)),
+                    linear_to_srgb(nan0(v.z)),
+                    v.w,
+                ))
+            }
+        }
+    }
+}
+
+/// The taps of every output position along one axis: output `o` reads
+/// samples `start[o]..start[o] + len[o]` with weights
+/// `weights[offset[o]..offset[o] + len[o]]` (normalised, summing to 1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxisTaps {
+    start: Vec<usize>,
+    len: Vec<usize>,
+    offset: Vec<usize>,
+    weights: Vec<f32>,
+}
+
+impl AxisTaps {
+    /// Taps for `n_out` outputs over `n_out · k` samples.
+    ///
+    /// # Errors
+    /// [`KernelError`] if the kernel is invalid or some output has no tap
+    /// with a positive weight sum (cannot happen for a valid kernel: the
+    /// nearest sample is always within 1/2 output pixel, inside every
+    /// kernel's support, and every kernel is positive near 0).
+    pub fn new(kernel: &Kernel1d, k: u32, n_out: u32) -> Result<Self, KernelError> {
+        kernel.validate()?;
+        let kf = f64::from(k);
+        let n_in = i64::from(n_out) * i64::from(k);
+        let r = f64::from(kernel.radius());
+        let mut taps = Self {
+            start: Vec::with_capacity(n_out as usize),
+            len: Vec::with_capacity(n_out as usize),
+            offset: Vec::with_capacity(n_out as usize),
+            weights: Vec::new(),
+        };
+        let mut dist = Vec::new();
+        let mut w = Vec::new();
+        for o in 0..n_out {
+            let centre = (f64::from(o) + 0.5) * kf;
+            let lo = ((centre - r * kf - 0.5).floor() as i64).max(0);
+            let hi = ((centre + r * kf - 0.5).ceil() as i64).min(n_in - 1);
+            dist.clear();
+            dist.extend((lo..=hi).map(|s| ((s as f64 + 0.5 - centre) / kf) as f32));
+            w.clear();
+            w.resize(dist.len(), 0.0);
+            kernel.normalized_weights(&dist, &mut w)?;
+            // Trim exact zeros at both ends (the half-open box's edge, the
+            // kernel's support boundary).
+            let first = w.iter().position(|&v| v != 0.0).unwrap_or(0);
+            let last = w.iter().rposition(|&v| v != 0.0).unwrap_or(0);
+            taps.start.push(lo as usize + first);
+            taps.len.push(last + 1 - first);
+            taps.offset.push(taps.weights.len());
+            taps.weights.extend_from_slice(&w[first..=last]);
+        }
+        Ok(taps)
+    }
+
+    /// Number of outputs.
+    #[must_use]
+    pub fn outputs(&self) -> usize {
+        self.start.len()
+    }
+
+    /// First sample and weights of output `o`.
+    #[must_use]
+    pub fn taps(&self, o: usize) -> (usize, &[f32]) {
+        let off = self.offset[o];
+        (self.start[o], &self.weights[off..off + self.len[o]])
+    }
+
+    /// Total taps over all outputs (work per row or column).
+    #[must_use]
+    pub fn total(&self) -> usize {
+        self.weights.len()
+    }
+}
+
+/// Resolves a K×K-supersampled grid (`samples = 1`, `K·out_w × K·out_h`
+/// cells) to `out_w × out_h` pixels, separably.
+///
+/// # Errors
+/// [`ResolveError`] for an invalid kernel or a buffer of the wrong shape.
+pub fn resolve_grid(
+    buf: &SampleBuffer,
+    k: u32,
+    out_w: u32,
+    out_h: u32,
+    kernel: &Kernel1d,
+    encoding: Encoding,
+) -> Result<Target, ResolveError> {
+    if buf.samples() != 1
+        || k == 0
+        || u64::from(buf.width()) != u64::from(out_w) * u64::from(k)
+        || u64::from(buf.height()) != u64::from(out_h) * u64::from(k)
+    {
+        return Err(ResolveError::Shape {
+            width: buf.width(),
+            height: buf.height(),
+            samples: buf.samples(),
+            out_w,
+            out_h,
+        });
+    }
+    let tx = AxisTaps::new(kernel, k, out_w)?;
+    let ty = AxisTaps::new(kernel, k, out_h)?;
+    let decode = Decode::new(encoding);
+    let (w, sw) = (out_w as usize, buf.width() as usize);
+    // Bands of output rows: each band filters the sample rows it needs once.
+    // With B ≥ 4·radius rows a band re-filters at most (B + 2r)/B ≤ 1.5 times
+    // the rows it owns.
+    let band = (4.0 * kernel.radius()).ceil().max(8.0) as usize;
+    let mut pixels = vec![[0u8; 4]; w * out_h as usize];
+    pixels
+        .par_chunks_mut(w * band)
+        .enumerate()
+        .for_each_init(
+            || (vec![Vec4::ZERO; sw], Vec::<Vec4>::new(), vec![Vec4::ZERO; w]),
+            |(row, hbuf, acc), (bi, out)| {
+                let y0 = bi * band;
+                let rows = out.len() / w;
+                let first = ty.taps(y0).0;
+                let last = (y0..y0 + rows)
+                    .map(|y| {
+                        let (s, wt) = ty.taps(y);
+                        s + wt.len()
+                    })
+                    .max()
+                    .unwrap_or(first);
+                hbuf.clear();
+                hbuf.resize((last - first) * w, Vec4::ZERO);
+                // Horizontal pass over the band's sample rows.
+                for (r, h) in hbuf.chunks_exact_mut(w).enumerate() {
+                    for (d, &p) in row.iter_mut().zip(buf.row((first + r) as u32)) {
+                        *d = decode.get(p);
+                    }
+                    for (x, hx) in h.iter_mut().enumerate() {
+                        let (s, wt) = tx.taps(x);
+                        let mut sum = Vec4::ZERO;
+                        for (c, &wi) in row[s..s + wt.len()].iter().zip(wt) {
+                            sum += *c * wi;
+                        }
+                        *hx = sum;
+                    }
+                }
+                // Vertical pass, contiguous in x.
+                for (j, orow) in out.chunks_exact_mut(w).enumerate() {
+                    let (s, wt) = ty.taps(y0 + j);
+                    acc.fill(Vec4::ZERO);
+                    for (i, &wi) in wt.iter().enumerate() {
+                        let h = &hbuf[(s - first + i) * w..(s - first + i + 1) * w];
+                        for (a, &hv) in acc.iter_mut().zip(h) {
+                            *a += hv * wi;
+                        }
+                    }
+                    for (o, &a) in orow.iter_mut().zip(acc.iter()) {
+                        *o = decode.put(a);
+                    }
+                }
+            },
+        );
+    Ok(Target::from_pixels(out_w, out_h, pixels))
+}
+
+/// One precomputed MSAA gather tap: neighbour pixel `(dx, dy)`, sample `s`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PixelTap {
+    dx: i64,
+    dy: i64,
+    s: usize,
+    w: f32,
+}
+
+/// Resolves a buffer of `out_w × out_h` pixels with N samples each at
+/// `offsets` (sub-pixel units from the pixel centre, the same in every pixel).
+///
+/// # Errors
+/// [`ResolveError`] for an invalid kernel or a buffer of the wrong shape.
+pub fn resolve_pixels(
+    buf: &SampleBuffer,
+    offsets: &[[i64; 2]],
+    kernel: &Kernel1d,
+    encoding: Encoding,
+) -> Result<Target, ResolveError> {
+    kernel.validate()?;
+    let (out_w, out_h) = (buf.width(), buf.height());
+    if buf.samples() != offsets.len() {
+        return Err(ResolveError::Shape {
+            width: out_w,
+            height: out_h,
+            samples: buf.samples(),
+            out_w,
+            out_h,
+        });
+    }
+    let reach = (f64::from(kernel.radius()) + 0.5).ceil() as i64;
+    let mut taps = Vec::new();
+    for dy in -reach..=reach {
+        for dx in -reach..=reach {
+            for (s, o) in offsets.iter().enumerate() {
+                let fx = dx as f64 + o[0] as f64 / 256.0;
+                let fy = dy as f64 + o[1] as f64 / 256.0;
+                let w = kernel.eval_f64(fx) * kernel.eval_f64(fy);
+                if w != 0.0 {
+                    taps.push(PixelTap {
+                        dx,
+                        dy,
+                        s,
+                        w: w as f32,
+                    });
+                }
+            }
+        }
+    }
+    let decode = Decode::new(encoding);
+    let (w, h, n) = (out_w as usize, out_h as i64, offsets.len());
+    let mut pixels = vec![[0u8; 4]; w * out_h as usize];
+    pixels.par_chunks_mut(w).enumerate().for_each(|(y, orow)| {
+        let y = y as i64;
+        for (x, o) in orow.iter_mut().enumerate() {
+            let x = x as i64;
+            let (mut sum, mut wsum) = (Vec4::ZERO, 0.0f32);
+            for t in &taps {
+                let (nx, ny) = (x + t.dx, y + t.dy);
+                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h {
+                    continue;
+                }
+                let p = buf.data()[(ny as usize * w + nx as usize) * n + t.s];
+                sum += decode.get(p) * t.w;
+                wsum += t.w;
+            }
+            // Every pixel's own samples are within 1/2 px, where every kernel
+            // is positive, so wsum > 0.
+            *o = decode.put(sum / wsum);
+        }
+    });
+    Ok(Target::from_pixels(out_w, out_h, pixels))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn kernels() -> Vec<Kernel1d> {
+        vec![
+            Kernel1d::Box { radius: 0.5 },
+            Kernel1d::Box { radius: 1.25 },
+            Kernel1d::Tent { radius: 1.0 },
+            Kernel1d::Gaussian {
+                sigma: 0.5,
+                radius: 1.5,
+            },
+            Kernel1d::mitchell_default(),
+            Kernel1d::catmull_rom(),
+            Kernel1d::Lanczos { a: 3 },
+        ]
+    }
+
+    /// A deterministic pseudo-random sample buffer.
+    fn noise(w: u32, h: u32, m: usize) -> SampleBuffer {
+        let data = (0..w as usize * h as usize * m)
+            .map(|i| {
+                let v = crate::hash::mix64(i as u64).to_le_bytes();
+                [v[0], v[1], v[2], v[3]]
+            })
+            .collect();
+        SampleBuffer::from_vec(w, h, m, data).unwrap()
+    }
+
+    #[test]
+    fn constant_stays_constant_under_every_filter() {
+        for kernel in kernels() {
+            for k in [1, 2, 3, 4] {
+                for enc in [Encoding::Linear, Encoding::Srgb] {
+                    let c = [200, 13, 77, 255];
+                    let buf = SampleBuffer::filled(11 * k, 7 * k, 1, c);
+                    let t = resolve_grid(&buf, k, 11, 7, &kernel, enc).unwrap();
+                    assert!(t.pixels().iter().all(|&p| p == c), "{kernel} K={k}");
+                }
+            }
+            for n in [2, 4, 8] {
+                let offs = crate::positions::MsaaOffsets::standard(n).unwrap();
+                let buf = SampleBuffer::filled(9, 5, n as usize, [1, 128, 254, 7]);
+                let t = resolve_pixels(&buf, offs.as_slice(), &kernel, Encoding::Linear).unwrap();
+                assert!(t.pixels().iter().all(|&p| p == [1, 128, 254, 7]), "{kernel}");
+            }
+        }
+    }
+
+    #[test]
+    fn taps_are_normalised_and_symmetric() {
+        for kernel in kernels() {
+            for k in 1..=8 {
+                let t = AxisTaps::new(&kernel, k, 40).unwrap();
+                for o in 0..40 {
+                    let (s, w) = t.taps(o);
+                    let sum: f64 = w.iter().map(|&v| f64::from(v)).sum();
+                    assert!((sum - 1.0).abs() < 1e-5, "{kernel} K={k} o={o}");
+                    // Interior outputs: taps mirror around the output centre.
+                    if (5..35).contains(&o) {
+                        let mid = (o as f64 + 0.5) * f64::from(k);
+                        let lo = s as f64 + 0.5;
+                        let hi = (s + w.len() - 1) as f64 + 0.5;
+                        if !matches!(kernel, Kernel1d::Box { .. }) {
+                            assert!((mid - lo - (hi - mid)).abs() < 1e-9, "{kernel} K={k}");
+                            for i in 0..w.len() {
+                                assert!((w[i] - w[w.len() - 1 - i]).abs() < 1e-6);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // The box of radius 1/2 averages exactly the K samples of the pixel.
+        let t = AxisTaps::new(&Kernel1d::Box { radius: 0.5 }, 4, 3).unwrap();
+        assert_eq!(t.taps(1), (4, &[0.25f32; 4][..]));
+        assert_eq!(t.total(), 12);
+    }
+
+    #[test]
+    fn separable_grid_resolve_matches_a_direct_2d_sum() {
+        let (w, h, k) = (9u32, 6u32, 3u32);
+        let buf = noise(w * k, h * k, 1);
+        for kernel in kernels() {
+            let t = resolve_grid(&buf, k, w, h, &kernel, Encoding::Linear).unwrap();
+            let (tx, ty) = (
+                AxisTaps::new(&kernel, k, w).unwrap(),
+                AxisTaps::new(&kernel, k, h).unwrap(),
+            );
+            for y in 0..h as usize {
+                for x in 0..w as usize {
+                    let (sx, wx) = tx.taps(x);
+                    let (sy, wy) = ty.taps(y);
+                    let mut v = [0f64; 4];
+                    for (j, &b) in wy.iter().enumerate() {
+                        for (i, &a) in wx.iter().enumerate() {
+                            let p = buf.row((sy + j) as u32)[sx + i];
+                            for c in 0..4 {
+                                v[c] += f64::from(a) * f64::from(b) * f64::from(p[c]) / 255.0;
+                            }
+                        }
+                    }
+                    let want = v.map(|c| (c.clamp(0.0, 1.0) * 255.0).round());
+                    let got = t.pixel(x as u32, y as u32);
+                    for c in 0..4 {
+                        assert!((f64::from(got[c]) - want[c]).abs() <= 1.0, "{kernel}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn k1_box_is_the_identity_and_box_k_is_the_mean() {
+        let buf = noise(13, 8, 1);
+        let t = resolve_grid(&buf, 1, 13, 8, &Kernel1d::Box { radius: 0.5 }, Encoding::Linear)
+            .unwrap();
+        assert_eq!(t.pixels(), buf.data());
+        let buf = noise(8, 8, 1);
+        let t =
+            resolve_grid(&buf, 4, 2, 2, &Kernel1d::Box { radius: 0.5 }, Encoding::Linear).unwrap();
+        for (oy, ox) in [(0u32, 0u32), (1, 1)] {
+            let mut s = [0u32; 4];
+            for y in 0..4 {
+                for x in 0..4 {
+                    let p = buf.row(oy * 4 + y)[(ox * 4 + x) as usize];
+                    for c in 0..4 {
+                        s[c] += u32::from(p[c]);
+                    }
+                }
+            }
+            let want = s.map(|v| (f64::from(v) / 16.0).round_ties_even() as u8);
+            let got = t.pixel(ox, oy);
+            for c in 0..4 {
+                assert!(got[c].abs_diff(want[c]) <= 1, "{got:?} {want:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn negative_lobes_clamp_the_output() {
+        // K = 2, black left half, white right half. Output pixel 2 sees white
+        // samples only at 1.75 and beyond, where Catmull-Rom is negative: the
+        // raw result is below 0 and must clamp to 0; pixel 5 overshoots 1.
+        let k = Kernel1d::catmull_rom();
+        assert!(k.eval(1.75) < 0.0 && k.eval(2.25) == 0.0);
+        let mut buf = SampleBuffer::filled(16, 16, 1, [0, 0, 0, 255]);
+        for y in 0..16 {
+            for x in 8..16 {
+                buf.data_mut()[y * 16 + x] = [255; 4];
+            }
+        }
+        let taps = AxisTaps::new(&k, 2, 8).unwrap();
+        let (s, w) = taps.taps(2);
+        let raw: f32 = w
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| s + i >= 8)
+            .map(|(_, &v)| v)
+            .sum();
+        assert!(raw < 0.0, "{raw}");
+        let t = resolve_grid(&buf, 2, 8, 8, &k, Encoding::Linear).unwrap();
+        assert_eq!(t.pixel(2, 4)[0], 0);
+        assert_eq!(t.pixel(5, 4)[0], 255);
+        assert_eq!(t.pixel(0, 4), [0, 0, 0, 255]);
+    }
+
+    #[test]
+    fn srgb_round_trip_and_linear_light_average() {
+        for b in 0..=255u8 {
+            let c = f32::from(b) / 255.0;
+            let back = (linear_to_srgb(srgb_to_linear(c)) * 255.0).round() as u8;
+            assert_eq!(back, b);
+        }
+        // Half black, half white: linear light gives 0.5 linear = 188 in sRGB.
+        let mut buf = SampleBuffer::filled(2, 2, 1, [0, 0, 0, 255]);
+        buf.data_mut()[1] = [255; 4];
+        buf.data_mut()[3] = [255; 4];
+        let box_ = Kernel1d::Box { radius: 0.5 };
+        let lin = resolve_grid(&buf, 2, 1, 1, &box_, Encoding::Linear).unwrap();
+        let srgb = resolve_grid(&buf, 2, 1, 1, &box_, Encoding::Srgb).unwrap();
+        assert_eq!(lin.pixel(0, 0)[0], 128);
+        assert_eq!(srgb.pixel(0, 0)[0], 188);
+        assert_eq!(srgb.pixel(0, 0)[3], 255);
+    }
+
+    #[test]
+    fn shape_errors() {
+        let buf = SampleBuffer::filled(8, 8, 1, [0; 4]);
+        let b = Kernel1d::Box { radius: 0.5 };
+        assert!(resolve_grid(&buf, 3, 2, 2, &b, Encoding::Linear).is_err());
+        assert!(resolve_pixels(&buf, &[[0, 0], [1, 1]], &b, Encoding::Linear).is_err());
+        let bad = Kernel1d::Box { radius: -1.0 };
+        assert!(matches!(
+            resolve_grid(&buf, 4, 2, 2, &bad, Encoding::Linear),
+            Err(ResolveError::Kernel(_))
+        ));
+    }
+}
