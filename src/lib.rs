@@ -8,8 +8,10 @@
 //! scenes::Scene ──► render::render_scene ──► rasterizer::render ──► quads ──► texunit::sample_quad_with
 //! ```
 
+pub mod aa_args;
 pub mod bench;
 pub mod compare;
 pub mod output;
+pub mod progress;
 pub mod render;
 pub mod report;

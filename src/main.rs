@@ -6,9 +6,10 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use rasterizer::CullMode;
+use texrast::aa_args::AaArgs;
 use texrast::bench::bench_one;
 use texrast::output::{write_atomic, write_png};
-use texrast::render::{render_scene, FilterChoice, RenderOptions};
+use texrast::render::{render_scene_with_progress, FilterChoice, RenderOptions};
 use texrast::report::Stats;
 
 /// texrast: render textured meshes on the CPU through an emulated GPU texture unit.
@@ -79,6 +80,8 @@ struct RenderArgs {
     /// Also write the frame's statistics as JSON (turns the texture counters on).
     #[arg(long)]
     stats: Option<PathBuf>,
+    #[command(flatten)]
+    aa: AaArgs,
 }
 
 #[derive(Args, Debug)]
@@ -152,8 +155,15 @@ fn render(a: &RenderArgs) -> Result<()> {
         filter: a.filter,
         counters: a.stats.is_some(),
         cull,
+        aa: a.aa.settings()?,
     };
-    let r = pool.install(|| render_scene(&scene, &opts))?;
+    let tiles = opts.aa.tiles(scene.width, scene.height);
+    let show = opts.aa.mode != rasterizer::aa::AaMode::Off;
+    let r = pool.install(|| {
+        texrast::progress::with_progress(tiles, show, |p| {
+            render_scene_with_progress(&scene, &opts, Some(p))
+        })
+    })?;
     write_png(
         &a.out,
         r.image.width(),
@@ -165,18 +175,35 @@ fn render(a: &RenderArgs) -> Result<()> {
         let json = serde_json::to_vec_pretty(&stats).context("cannot encode the stats")?;
         write_atomic(path, &json)?;
     }
-    println!(
-        "texrast: {} {}x{} {} on {} threads: {:.2} ms, {} pixels covered, {} quads -> {}",
-        scene.name,
-        stats.width,
-        stats.height,
-        stats.filter,
-        stats.threads,
-        stats.time_ms,
-        stats.pixels_covered,
-        stats.quads,
-        a.out.display()
-    );
+    if opts.aa.mode == rasterizer::aa::AaMode::Off {
+        println!(
+            "texrast: {} {}x{} {} on {} threads: {:.2} ms, {} pixels covered, {} quads -> {}",
+            scene.name,
+            stats.width,
+            stats.height,
+            stats.filter,
+            stats.threads,
+            stats.time_ms,
+            stats.pixels_covered,
+            stats.quads,
+            a.out.display()
+        );
+    } else {
+        println!(
+            "texrast: {} {}x{} {} {} on {} threads: {:.2} ms (resolve {:.2} ms), {} samples covered, {} quads -> {}",
+            scene.name,
+            stats.width,
+            stats.height,
+            stats.filter,
+            AaArgs::label(&opts.aa),
+            stats.threads,
+            stats.time_ms,
+            stats.resolve_ms,
+            stats.pixels_covered,
+            stats.quads,
+            a.out.display()
+        );
+    }
     Ok(())
 }
 

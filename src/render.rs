@@ -1,9 +1,11 @@
 //! The join between the rasterizer and the texture unit: one frame of a scene.
 
 use std::marker::PhantomData;
+use std::sync::atomic::AtomicUsize;
 use std::time::{Duration, Instant};
 
 use glam::Vec4;
+use rasterizer::aa::{AaMode, AaSettings};
 use rasterizer::{
     ClipVertex, CullMode, Draw, FrameStats, Quad, QuadShader, RenderSettings, Target,
 };
@@ -43,6 +45,8 @@ pub struct RenderOptions {
     pub counters: bool,
     /// Face culling.
     pub cull: CullMode,
+    /// Anti-aliasing: supersampling or MSAA and the resolve (off by default).
+    pub aa: AaSettings,
 }
 
 impl Default for RenderOptions {
@@ -51,6 +55,7 @@ impl Default for RenderOptions {
             filter: FilterChoice::Bilinear,
             counters: false,
             cull: CullMode::Back,
+            aa: AaSettings::default(),
         }
     }
 }
@@ -67,6 +72,8 @@ pub struct Rendered {
     /// Wall time of the frame: transform, clip, setup, binning, rasterization and
     /// shading. Excludes scene loading and image encoding.
     pub time: Duration,
+    /// The part of `time` spent resolving anti-aliasing samples (zero without AA).
+    pub resolve_time: Duration,
 }
 
 /// Why a frame could not be rendered.
@@ -75,6 +82,9 @@ pub enum RenderError {
     /// The rasterizer rejected the input.
     #[error(transparent)]
     Frame(#[from] rasterizer::FrameError),
+    /// Invalid anti-aliasing settings or a sample grid over the budget.
+    #[error(transparent)]
+    Aa(#[from] rasterizer::aa::AaError),
     /// A mesh names a material the scene does not have.
     #[error("mesh {mesh:?} uses material {material}, but the scene has {count}")]
     Material {
@@ -117,6 +127,19 @@ impl<K: Kernel, C: Counters> QuadShader<2> for TexShader<'_, K, C> {
 /// # Errors
 /// [`RenderError`] when the scene's size, indices or materials are invalid.
 pub fn render_scene(scene: &Scene, opts: &RenderOptions) -> Result<Rendered, RenderError> {
+    render_scene_with_progress(scene, opts, None)
+}
+
+/// [`render_scene`], adding 1 to `progress` per finished tile (see
+/// [`AaSettings::tiles`] for the total).
+///
+/// # Errors
+/// As [`render_scene`].
+pub fn render_scene_with_progress(
+    scene: &Scene,
+    opts: &RenderOptions,
+    progress: Option<&AtomicUsize>,
+) -> Result<Rendered, RenderError> {
     for m in &scene.meshes {
         if m.material >= scene.materials.len() {
             return Err(RenderError::Material {
@@ -130,16 +153,16 @@ pub fn render_scene(scene: &Scene, opts: &RenderOptions) -> Result<Rendered, Ren
     // own monomorphised pipeline.
     match (opts.filter, opts.counters) {
         (FilterChoice::Nearest, false) => {
-            run::<NearestKernel, NoCounters>(scene, opts).map(|(r, _)| r)
+            run::<NearestKernel, NoCounters>(scene, opts, progress).map(|(r, _)| r)
         }
         (FilterChoice::Bilinear, false) => {
-            run::<BilinearKernel, NoCounters>(scene, opts).map(|(r, _)| r)
+            run::<BilinearKernel, NoCounters>(scene, opts, progress).map(|(r, _)| r)
         }
         (FilterChoice::Nearest, true) => {
-            run::<NearestKernel, FetchCounters>(scene, opts).map(with_counts)
+            run::<NearestKernel, FetchCounters>(scene, opts, progress).map(with_counts)
         }
         (FilterChoice::Bilinear, true) => {
-            run::<BilinearKernel, FetchCounters>(scene, opts).map(with_counts)
+            run::<BilinearKernel, FetchCounters>(scene, opts, progress).map(with_counts)
         }
     }
 }
@@ -152,6 +175,7 @@ fn with_counts((mut r, c): (Rendered, FetchCounters)) -> Rendered {
 fn run<K: Kernel, C: Counters>(
     scene: &Scene,
     opts: &RenderOptions,
+    progress: Option<&AtomicUsize>,
 ) -> Result<(Rendered, C), RenderError> {
     let start = Instant::now();
     let mvp = scene.camera.view_proj_f32();
@@ -200,7 +224,15 @@ fn run<K: Kernel, C: Counters>(
         clear_depth: 1.0,
         cull: opts.cull,
     };
-    let frame = rasterizer::render(&settings, &draws)?;
+    let (frame, resolve_time) = if opts.aa.mode == AaMode::Off {
+        (
+            rasterizer::frame::render_with_progress(&settings, progress, &draws)?,
+            Duration::ZERO,
+        )
+    } else {
+        let f = rasterizer::aa::render_aa(&settings, &opts.aa, progress, &draws)?;
+        (f.frame, f.resolve_time)
+    };
     let time = start.elapsed();
     Ok((
         Rendered {
@@ -208,6 +240,7 @@ fn run<K: Kernel, C: Counters>(
             frame: frame.stats,
             texture: FetchCounters::default(),
             time,
+            resolve_time,
         },
         frame.shader,
     ))

@@ -47,6 +47,9 @@ pub struct Stats {
     pub lookups: u64,
     /// Texel fetches.
     pub texel_fetches: u64,
+    /// Part of `time_ms` spent in the anti-aliasing resolve (0 without AA).
+    /// With AA, `pixels_covered`, `pixels_written` count samples.
+    pub resolve_ms: f64,
 }
 
 impl Stats {
@@ -75,6 +78,7 @@ impl Stats {
             blocks_full: f.blocks_full,
             lookups: r.texture.lookups,
             texel_fetches: r.texture.texel_fetches,
+            resolve_ms: r.resolve_time.as_secs_f64() * 1e3,
         }
     }
 }

@@ -242,6 +242,7 @@ pub fn render_aa<S: QuadShader<N>, const N: usize>(
                 &aa.kernel,
                 aa.encoding,
             )?;
+            let resolve_time = t.elapsed();
             drop(samples);
             Ok(AaFrame {
                 frame: Frame {
@@ -250,7 +251,7 @@ pub fn render_aa<S: QuadShader<N>, const N: usize>(
                     shader,
                 },
                 render_time,
-                resolve_time: t.elapsed(),
+                resolve_time,
             })
         }
         AaMode::Msaa { n } => {
@@ -293,12 +294,13 @@ pub fn render_ssaa_samples<S: QuadShader<N>, const N: usize>(
     };
     if offsets.is_regular() && !force_displaced_path {
         let f = render_with_progress(&grid, None, draws)?;
-        let buf = SampleBuffer::from_vec(grid.width, grid.height, 1, f.image.into_pixels())
-            .ok_or(FrameError::BadSize {
+        let buf = SampleBuffer::from_vec(grid.width, grid.height, 1, f.image.into_pixels()).ok_or(
+            FrameError::BadSize {
                 width: grid.width,
                 height: grid.height,
                 max: MAX_TARGET_SIZE,
-            })?;
+            },
+        )?;
         Ok((buf, f.stats))
     } else {
         let f = render_samples(&grid, &offsets, ShadeAt::Sample, None, draws)?;

@@ -110,12 +110,11 @@ pub fn render_samples<S: QuadShader<N>, P: SampleOffsets, const N: usize>(
             },
         );
     stats.add_tile(&tile_stats);
-    let samples = SampleBuffer::from_vec(width, height, m, data)
-        .ok_or(FrameError::BadSize {
-            width,
-            height,
-            max: crate::fixed::MAX_TARGET_SIZE,
-        })?;
+    let samples = SampleBuffer::from_vec(width, height, m, data).ok_or(FrameError::BadSize {
+        width,
+        height,
+        max: crate::fixed::MAX_TARGET_SIZE,
+    })?;
     Ok(SampleFrame {
         samples,
         stats,
@@ -273,7 +272,9 @@ impl<S: QuadShader<N>, P: SampleOffsets, const N: usize> Ctx<'_, '_, S, P, N> {
                 }
             }
             let d = |p: &Plane| {
-                Vec4::from_array(std::array::from_fn(|l| delta(p, offs[l][0][0], offs[l][0][1])))
+                Vec4::from_array(std::array::from_fn(|l| {
+                    delta(p, offs[l][0][0], offs[l][0][1])
+                }))
             };
             oow += d(&tri.oow);
             for (a, p) in attrs.iter_mut().zip(&tri.attrs) {

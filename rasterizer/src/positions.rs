@@ -185,8 +185,8 @@ impl GridOffsets {
                 // in [−128, 127] because u < 1 and J ≤ 1.
                 let off = |u: u32| {
                     let scaled = (u64::from(u) * j) >> 40; // u·J·2^8, floor
-                    // J slightly below 1 could reach 128 (the next stratum's
-                    // edge): clamp to keep the sample inside its own stratum.
+                                                           // J slightly below 1 could reach 128 (the next stratum's
+                                                           // edge): clamp to keep the sample inside its own stratum.
                     (scaled as i64 - ((j * 128) >> 16) as i64).min(MAX_OFFSET - 1)
                 };
                 [off(ux), off(uy)]
@@ -478,15 +478,23 @@ mod tests {
     fn seeds_select_different_patterns() {
         let a = GridOffsets::new(4, SamplePattern::Grid { jitter: 1.0 }, 1).unwrap();
         let b = GridOffsets::new(4, SamplePattern::Grid { jitter: 1.0 }, 2).unwrap();
-        let same = (0..64).filter(|&s| a.offset(s, 0) == b.offset(s, 0)).count();
+        let same = (0..64)
+            .filter(|&s| a.offset(s, 0) == b.offset(s, 0))
+            .count();
         assert!(same < 4, "{same}");
     }
 
     #[test]
     fn bad_settings_are_errors() {
         let grid = SamplePattern::Grid { jitter: 0.0 };
-        assert_eq!(GridOffsets::new(0, grid, 0).unwrap_err(), PatternError::Factor(0));
-        assert_eq!(GridOffsets::new(9, grid, 0).unwrap_err(), PatternError::Factor(9));
+        assert_eq!(
+            GridOffsets::new(0, grid, 0).unwrap_err(),
+            PatternError::Factor(0)
+        );
+        assert_eq!(
+            GridOffsets::new(9, grid, 0).unwrap_err(),
+            PatternError::Factor(9)
+        );
         for j in [-0.1, 1.5, f32::NAN] {
             let e = GridOffsets::new(2, SamplePattern::Grid { jitter: j }, 0).unwrap_err();
             assert!(matches!(e, PatternError::Jitter(_)));

@@ -136,12 +136,20 @@ impl Decode {
 /// The taps of every output position along one axis: output `o` reads
 /// samples `start[o]..start[o] + len[o]` with weights
 /// `weights[offset[o]..offset[o] + len[o]]` (normalised, summing to 1).
+///
+/// A padded copy gives every output the same tap count (the largest), with
+/// zero weights where an output has fewer taps, so the hot loop has one trip
+/// count: `padded_start[o]..padded_start[o] + width` with
+/// `padded[o·width..(o + 1)·width]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AxisTaps {
     start: Vec<usize>,
     len: Vec<usize>,
     offset: Vec<usize>,
     weights: Vec<f32>,
+    width: usize,
+    padded_start: Vec<usize>,
+    padded: Vec<f32>,
 }
 
 impl AxisTaps {
@@ -162,6 +170,9 @@ impl AxisTaps {
             len: Vec::with_capacity(n_out as usize),
             offset: Vec::with_capacity(n_out as usize),
             weights: Vec::new(),
+            width: 0,
+            padded_start: Vec::with_capacity(n_out as usize),
+            padded: Vec::new(),
         };
         let mut dist = Vec::new();
         let mut w = Vec::new();
@@ -183,7 +194,38 @@ impl AxisTaps {
             taps.offset.push(taps.weights.len());
             taps.weights.extend_from_slice(&w[first..=last]);
         }
+        // Pad to the widest output; shift a window that would run past the
+        // last sample back (len ≤ n_in, so the widest fits).
+        let width = taps.len.iter().copied().max().unwrap_or(0);
+        taps.width = width;
+        let (mut padded_start, mut padded) = (Vec::new(), Vec::new());
+        for o in 0..n_out as usize {
+            let (s, w) = taps.taps(o);
+            let s0 = s.min(n_in as usize - width);
+            padded_start.push(s0);
+            let lead = s - s0;
+            padded.extend(std::iter::repeat_n(0.0, lead));
+            padded.extend_from_slice(w);
+            padded.extend(std::iter::repeat_n(0.0, width - lead - w.len()));
+        }
+        taps.padded_start = padded_start;
+        taps.padded = padded;
         Ok(taps)
+    }
+
+    /// The padded taps of output `o`: first sample and [`Self::width`]
+    /// weights (zeros included).
+    #[inline]
+    #[must_use]
+    pub fn padded(&self, o: usize) -> (usize, &[f32]) {
+        let w = self.width;
+        (self.padded_start[o], &self.padded[o * w..(o + 1) * w])
+    }
+
+    /// Taps per output in the padded form.
+    #[must_use]
+    pub fn width(&self) -> usize {
+        self.width
     }
 
     /// Number of outputs.
@@ -206,8 +248,62 @@ impl AxisTaps {
     }
 }
 
+/// Per-frame choice of how sample bytes are turned into filter-space values
+/// (monomorphised: no per-sample branch).
+trait RowDecode: Sync {
+    /// `acc[i] += w · value(bytes[i])` for a flattened RGBA row.
+    fn add_row(&self, acc: &mut [f32], bytes: &[u8], w: f32);
+    /// Filter-space RGBA → output bytes (clamped, rounded).
+    fn finish(&self, v: Vec4) -> [u8; 4];
+}
+
+/// Linear UNORM: accumulate the bytes themselves and divide by 255 once at
+/// the end (the loop is a plain multiply-add that the compiler vectorises).
+struct LinearBytes;
+
+impl RowDecode for LinearBytes {
+    #[inline]
+    fn add_row(&self, acc: &mut [f32], bytes: &[u8], w: f32) {
+        for (a, &b) in acc.iter_mut().zip(bytes) {
+            *a += w * f32::from(b);
+        }
+    }
+
+    #[inline]
+    fn finish(&self, v: Vec4) -> [u8; 4] {
+        to_rgba8(v / 255.0)
+    }
+}
+
+/// sRGB: decode through per-channel tables (alpha linear), encode at the end.
+struct SrgbBytes(Decode);
+
+impl RowDecode for SrgbBytes {
+    #[inline]
+    fn add_row(&self, acc: &mut [f32], bytes: &[u8], w: f32) {
+        for (a4, b4) in acc.chunks_exact_mut(4).zip(bytes.chunks_exact(4)) {
+            a4[0] += w * self.0.rgb[b4[0] as usize];
+            a4[1] += w * self.0.rgb[b4[1] as usize];
+            a4[2] += w * self.0.rgb[b4[2] as usize];
+            a4[3] += w * self.0.alpha[b4[3] as usize];
+        }
+    }
+
+    #[inline]
+    fn finish(&self, v: Vec4) -> [u8; 4] {
+        self.0.put(v)
+    }
+}
+
 /// Resolves a K×K-supersampled grid (`samples = 1`, `K·out_w × K·out_h`
 /// cells) to `out_w × out_h` pixels, separably.
+///
+/// Per output row, the vertical taps are summed first, straight from the
+/// sample bytes into one f32 row of `K·out_w` RGBA values (a streaming
+/// multiply-add), then the horizontal taps reduce that row to `out_w` pixels.
+/// Consecutive output rows share most of their sample rows, so a task takes
+/// several rows and the shared rows stay in cache: the sample buffer is read
+/// from memory about once.
 ///
 /// # Errors
 /// [`ResolveError`] for an invalid kernel or a buffer of the wrong shape.
@@ -234,62 +330,61 @@ pub fn resolve_grid(
     }
     let tx = AxisTaps::new(kernel, k, out_w)?;
     let ty = AxisTaps::new(kernel, k, out_h)?;
-    let decode = Decode::new(encoding);
-    let (w, sw) = (out_w as usize, buf.width() as usize);
-    // Bands of output rows: each band filters the sample rows it needs once.
-    // With B ≥ 4·radius rows a band re-filters at most (B + 2r)/B ≤ 1.5 times
-    // the rows it owns.
-    let band = (4.0 * kernel.radius()).ceil().max(8.0) as usize;
+    let pixels = match encoding {
+        Encoding::Linear => grid_rows(buf, out_w, out_h, &tx, &ty, &LinearBytes),
+        Encoding::Srgb => grid_rows(
+            buf,
+            out_w,
+            out_h,
+            &tx,
+            &ty,
+            &SrgbBytes(Decode::new(Encoding::Srgb)),
+        ),
+    };
+    Ok(Target::from_pixels(out_w, out_h, pixels))
+}
+
+/// Output rows per task: consecutive rows reuse each other's sample rows.
+const ROWS_PER_TASK: usize = 8;
+
+fn grid_rows<D: RowDecode>(
+    buf: &SampleBuffer,
+    out_w: u32,
+    out_h: u32,
+    tx: &AxisTaps,
+    ty: &AxisTaps,
+    decode: &D,
+) -> Vec<[u8; 4]> {
+    let w = out_w as usize;
+    let sw = buf.width() as usize;
     let mut pixels = vec![[0u8; 4]; w * out_h as usize];
     pixels
-        .par_chunks_mut(w * band)
+        .par_chunks_mut(w * ROWS_PER_TASK)
         .enumerate()
         .for_each_init(
-            || (vec![Vec4::ZERO; sw], Vec::<Vec4>::new(), vec![Vec4::ZERO; w]),
-            |(row, hbuf, acc), (bi, out)| {
-                let y0 = bi * band;
-                let rows = out.len() / w;
-                let first = ty.taps(y0).0;
-                let last = (y0..y0 + rows)
-                    .map(|y| {
-                        let (s, wt) = ty.taps(y);
-                        s + wt.len()
-                    })
-                    .max()
-                    .unwrap_or(first);
-                hbuf.clear();
-                hbuf.resize((last - first) * w, Vec4::ZERO);
-                // Horizontal pass over the band's sample rows.
-                for (r, h) in hbuf.chunks_exact_mut(w).enumerate() {
-                    for (d, &p) in row.iter_mut().zip(buf.row((first + r) as u32)) {
-                        *d = decode.get(p);
-                    }
-                    for (x, hx) in h.iter_mut().enumerate() {
-                        let (s, wt) = tx.taps(x);
-                        let mut sum = Vec4::ZERO;
-                        for (c, &wi) in row[s..s + wt.len()].iter().zip(wt) {
-                            sum += *c * wi;
-                        }
-                        *hx = sum;
-                    }
-                }
-                // Vertical pass, contiguous in x.
+            || vec![0f32; sw * 4],
+            |acc, (ci, out)| {
                 for (j, orow) in out.chunks_exact_mut(w).enumerate() {
-                    let (s, wt) = ty.taps(y0 + j);
-                    acc.fill(Vec4::ZERO);
-                    for (i, &wi) in wt.iter().enumerate() {
-                        let h = &hbuf[(s - first + i) * w..(s - first + i + 1) * w];
-                        for (a, &hv) in acc.iter_mut().zip(h) {
-                            *a += hv * wi;
-                        }
+                    let (s, wy) = ty.taps(ci * ROWS_PER_TASK + j);
+                    acc.fill(0.0);
+                    for (i, &wi) in wy.iter().enumerate() {
+                        let row = buf.row((s + i) as u32).as_flattened();
+                        decode.add_row(acc, row, wi);
                     }
-                    for (o, &a) in orow.iter_mut().zip(acc.iter()) {
-                        *o = decode.put(a);
+                    let t = tx.width();
+                    for (x, o) in orow.iter_mut().enumerate() {
+                        let (sx, wx) = tx.padded(x);
+                        let src = &acc[4 * sx..4 * (sx + t)];
+                        let mut sum = Vec4::ZERO;
+                        for (c, &wi) in src.chunks_exact(4).zip(wx) {
+                            sum += Vec4::from_slice(c) * wi;
+                        }
+                        *o = decode.finish(sum);
                     }
                 }
             },
         );
-    Ok(Target::from_pixels(out_w, out_h, pixels))
+    pixels
 }
 
 /// One precomputed MSAA gather tap: neighbour pixel `(dx, dy)`, sample `s`.
@@ -412,7 +507,10 @@ mod tests {
                 let offs = crate::positions::MsaaOffsets::standard(n).unwrap();
                 let buf = SampleBuffer::filled(9, 5, n as usize, [1, 128, 254, 7]);
                 let t = resolve_pixels(&buf, offs.as_slice(), &kernel, Encoding::Linear).unwrap();
-                assert!(t.pixels().iter().all(|&p| p == [1, 128, 254, 7]), "{kernel}");
+                assert!(
+                    t.pixels().iter().all(|&p| p == [1, 128, 254, 7]),
+                    "{kernel}"
+                );
             }
         }
     }
@@ -439,6 +537,18 @@ mod tests {
                         }
                     }
                 }
+            }
+        }
+        // Padded taps are the same weights at the same samples.
+        let t = AxisTaps::new(&Kernel1d::mitchell_default(), 3, 10).unwrap();
+        assert_eq!(t.width(), (0..10).map(|o| t.taps(o).1.len()).max().unwrap());
+        for o in 0..10 {
+            let (s, w) = t.taps(o);
+            let (ps, pw) = t.padded(o);
+            assert!(ps + pw.len() <= 30);
+            for (i, &v) in pw.iter().enumerate() {
+                let j = (ps + i).wrapping_sub(s);
+                assert_eq!(v, w.get(j).copied().unwrap_or(0.0), "o={o} i={i}");
             }
         }
         // The box of radius 1/2 averages exactly the K samples of the pixel.
@@ -483,12 +593,26 @@ mod tests {
     #[test]
     fn k1_box_is_the_identity_and_box_k_is_the_mean() {
         let buf = noise(13, 8, 1);
-        let t = resolve_grid(&buf, 1, 13, 8, &Kernel1d::Box { radius: 0.5 }, Encoding::Linear)
-            .unwrap();
+        let t = resolve_grid(
+            &buf,
+            1,
+            13,
+            8,
+            &Kernel1d::Box { radius: 0.5 },
+            Encoding::Linear,
+        )
+        .unwrap();
         assert_eq!(t.pixels(), buf.data());
         let buf = noise(8, 8, 1);
-        let t =
-            resolve_grid(&buf, 4, 2, 2, &Kernel1d::Box { radius: 0.5 }, Encoding::Linear).unwrap();
+        let t = resolve_grid(
+            &buf,
+            4,
+            2,
+            2,
+            &Kernel1d::Box { radius: 0.5 },
+            Encoding::Linear,
+        )
+        .unwrap();
         for (oy, ox) in [(0u32, 0u32), (1, 1)] {
             let mut s = [0u32; 4];
             for y in 0..4 {
