@@ -83,6 +83,80 @@ pub fn bench_one(
     })
 }
 
+/// One timed anti-aliasing configuration.
+#[derive(Clone, Debug, Serialize)]
+pub struct AaBenchRow {
+    /// Scene name.
+    pub scene: String,
+    /// Texture filter.
+    pub filter: FilterChoice,
+    /// Mode, pattern and resolve filter, e.g. `ssaa4/grid/mitchell`.
+    pub aa: String,
+    /// Render threads.
+    pub threads: usize,
+    /// Median whole-frame time (samples + resolve), milliseconds.
+    pub median_ms: f64,
+    /// Median resolve time, milliseconds.
+    pub resolve_median_ms: f64,
+    /// `resolve_median_ms / median_ms`, percent.
+    pub resolve_pct: f64,
+    /// Timed frames.
+    pub frames: usize,
+    /// Texture lookups of one frame (K² per covered pixel for SSAA K).
+    pub lookups: u64,
+}
+
+/// Renders `scene` with anti-aliasing `aa` (and texture counters on for one
+/// extra frame, to report lookups) and reports median frame and resolve times.
+///
+/// # Errors
+/// When the scene cannot be rendered with these settings.
+pub fn bench_aa(
+    scene: &scenes::Scene,
+    filter: FilterChoice,
+    aa: rasterizer::aa::AaSettings,
+    threads: usize,
+    warmup: usize,
+    frames: usize,
+) -> Result<AaBenchRow, crate::render::RenderError> {
+    let opts = RenderOptions {
+        filter,
+        aa,
+        ..RenderOptions::default()
+    };
+    for _ in 0..warmup {
+        render_scene(scene, &opts)?;
+    }
+    let (mut times, mut resolves) = (Vec::new(), Vec::new());
+    for _ in 0..frames.max(1) {
+        let r = render_scene(scene, &opts)?;
+        times.push(r.time);
+        resolves.push(r.resolve_time);
+    }
+    let lookups = render_scene(
+        scene,
+        &RenderOptions {
+            counters: true,
+            ..opts
+        },
+    )?
+    .texture
+    .lookups;
+    let frame_ms = median_ms(&mut times);
+    let resolve_median_ms = median_ms(&mut resolves);
+    Ok(AaBenchRow {
+        scene: scene.name.clone(),
+        filter,
+        aa: crate::aa_args::AaArgs::label(&aa),
+        threads,
+        median_ms: frame_ms,
+        resolve_median_ms,
+        resolve_pct: 100.0 * resolve_median_ms / frame_ms,
+        frames: times.len(),
+        lookups,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -115,6 +115,42 @@ struct BenchArgs {
     /// Write the rows as JSON here.
     #[arg(long)]
     json: Option<PathBuf>,
+    /// Also time anti-aliasing modes (`ssaaK`, `msaaN`), each with every
+    /// `--resolves` filter, e.g. `--aa ssaa2,ssaa4,ssaa8,msaa4`.
+    #[arg(long, value_delimiter = ',')]
+    aa: Vec<String>,
+    /// Resolve filters for the `--aa` rows.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "box,tent,gaussian,mitchell,catmull-rom,lanczos"
+    )]
+    resolves: Vec<texrast::aa_args::ResolveArg>,
+    /// Texture filter of the `--aa` rows.
+    #[arg(long, value_enum, default_value_t = FilterChoice::Bilinear)]
+    aa_filter: FilterChoice,
+    /// Timed frames per `--aa` row.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100000))]
+    aa_frames: u32,
+    /// Write the `--aa` rows as JSON here.
+    #[arg(long)]
+    aa_json: Option<PathBuf>,
+}
+
+/// `ssaa4` / `msaa8` → the options of that mode with resolve filter `resolve`.
+fn aa_mode(name: &str, resolve: texrast::aa_args::ResolveArg) -> Result<AaArgs> {
+    let bad = || anyhow::anyhow!("--aa {name:?}: expected ssaaK (K = 1..8) or msaaN (N = 2, 4, 8)");
+    let mut a = AaArgs::off();
+    a.resolve = resolve;
+    if let Some(k) = name.strip_prefix("ssaa") {
+        a.ssaa = Some(k.parse().map_err(|_| bad())?);
+    } else if let Some(n) = name.strip_prefix("msaa") {
+        a.msaa = Some(n.parse().map_err(|_| bad())?);
+    } else {
+        return Err(bad());
+    }
+    Ok(a)
 }
 
 fn pool(threads: Option<u32>) -> Result<rayon::ThreadPool> {
@@ -242,6 +278,51 @@ fn bench(a: &BenchArgs) -> Result<()> {
         write_atomic(
             path,
             &serde_json::to_vec_pretty(&rows).context("cannot encode the results")?,
+        )?;
+    }
+    if a.aa.is_empty() {
+        return Ok(());
+    }
+    // Validate every mode before the (long) run.
+    let mut modes = Vec::new();
+    for name in &a.aa {
+        for &r in &a.resolves {
+            modes.push(aa_mode(name, r)?.settings()?);
+        }
+    }
+    let mut aa_rows = Vec::new();
+    println!();
+    println!("| scene | anti-aliasing | frame ms | resolve ms | resolve % | lookups |");
+    println!("|---|---|---|---|---|---|");
+    for name in &a.scenes {
+        let scene = load_scene(name, a.width, a.height)?;
+        for &m in &modes {
+            let row = pool.install(|| {
+                texrast::bench::bench_aa(
+                    &scene,
+                    a.aa_filter,
+                    m,
+                    a.threads as usize,
+                    1,
+                    a.aa_frames as usize,
+                )
+            })?;
+            println!(
+                "| {} | {} | {:.1} | {:.1} | {:.1} | {} |",
+                row.scene,
+                row.aa,
+                row.median_ms,
+                row.resolve_median_ms,
+                row.resolve_pct,
+                row.lookups
+            );
+            aa_rows.push(row);
+        }
+    }
+    if let Some(path) = &a.aa_json {
+        write_atomic(
+            path,
+            &serde_json::to_vec_pretty(&aa_rows).context("cannot encode the results")?,
         )?;
     }
     Ok(())

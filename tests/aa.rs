@@ -486,12 +486,14 @@ fn output_is_identical_for_any_thread_count_and_run() {
 #[test]
 fn seeds_change_jittered_images_only() {
     let scene = scenes::builtin("plane", 96, 64).expect("scene");
-    let mut opts = RenderOptions::default();
-    opts.aa = aa(
-        AaMode::Ssaa { k: 2 },
-        SamplePattern::Grid { jitter: 1.0 },
-        Kernel1d::Box { radius: 0.5 },
-    );
+    let mut opts = RenderOptions {
+        aa: aa(
+            AaMode::Ssaa { k: 2 },
+            SamplePattern::Grid { jitter: 1.0 },
+            Kernel1d::Box { radius: 0.5 },
+        ),
+        ..RenderOptions::default()
+    };
     let a = render_scene(&scene, &opts).unwrap().image;
     opts.aa.seed = 8;
     let b = render_scene(&scene, &opts).unwrap().image;
@@ -567,7 +569,7 @@ fn msaa_edge_pixels_blend_by_coverage() {
                         let e: Vec<f64> = (0..3)
                             .map(|i| (tri[(i + 1) % 3] - tri[i]).perp_dot(p - tri[i]))
                             .collect();
-                        on_edge |= e.iter().any(|&v| v == 0.0);
+                        on_edge |= e.contains(&0.0);
                         if e.iter().all(|&v| v > 0.0) || e.iter().all(|&v| v < 0.0) {
                             m += 1;
                         }
@@ -599,12 +601,14 @@ fn msaa_edge_pixels_blend_by_coverage() {
 #[test]
 fn progress_counts_every_tile() {
     let scene = scenes::builtin("sphere", 300, 200).expect("scene");
-    let mut opts = RenderOptions::default();
-    opts.aa = aa(
-        AaMode::Ssaa { k: 2 },
-        SamplePattern::Grid { jitter: 0.0 },
-        Kernel1d::Box { radius: 0.5 },
-    );
+    let opts = RenderOptions {
+        aa: aa(
+            AaMode::Ssaa { k: 2 },
+            SamplePattern::Grid { jitter: 0.0 },
+            Kernel1d::Box { radius: 0.5 },
+        ),
+        ..RenderOptions::default()
+    };
     let p = AtomicUsize::new(0);
     render_scene_with_progress(&scene, &opts, Some(&p)).unwrap();
     // 600x400 samples in 64x64 tiles.

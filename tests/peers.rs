@@ -27,6 +27,7 @@ fn render_nearest(scene: &str) -> Rendered {
         filter: FilterChoice::Nearest,
         counters: true,
         cull: CullMode::Back,
+        ..RenderOptions::default()
     };
     render_scene(&scene, &opts).expect("render")
 }

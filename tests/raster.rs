@@ -1458,6 +1458,7 @@ fn builtin_scenes_are_identical_on_1_2_and_7_threads() {
                 filter,
                 counters: true,
                 cull: CullMode::Back,
+                ..RenderOptions::default()
             };
             let runs: Vec<Rendered> = [1, 2, 7]
                 .iter()

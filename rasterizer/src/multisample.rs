@@ -265,10 +265,10 @@ impl<S: QuadShader<N>, P: SampleOffsets, const N: usize> Ctx<'_, '_, S, P, N> {
         if self.shade_at == ShadeAt::Sample {
             // One sample per cell: shade where it is (helper lanes at their
             // own, possibly uncovered, sample so derivatives stay on the grid).
-            for lane in 0..4 {
+            for (lane, off) in offs.iter_mut().enumerate() {
                 if cand >> lane & 1 == 0 {
                     let (px, py) = (x + (lane & 1) as i64, y + (lane >> 1) as i64);
-                    self.offsets.offsets(px as u32, py as u32, &mut offs[lane]);
+                    self.offsets.offsets(px as u32, py as u32, off);
                 }
             }
             let d = |p: &Plane| {
@@ -302,9 +302,9 @@ impl<S: QuadShader<N>, P: SampleOffsets, const N: usize> Ctx<'_, '_, S, P, N> {
             let (px, py) = (x + (lane & 1) as i64, y + (lane >> 1) as i64);
             let base = ((py - origin.1) as usize * ts + (px - origin.0) as usize) * m;
             let c = to_rgba8(colors[lane]);
-            for s in 0..m {
+            for (s, &z) in zs[lane].iter().enumerate().take(m) {
                 if live[lane] >> s & 1 == 1 {
-                    scratch.depth[base + s] = zs[lane][s];
+                    scratch.depth[base + s] = z;
                     scratch.color[base + s] = c;
                     stats.pixels_written += 1;
                 }

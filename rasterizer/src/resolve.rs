@@ -387,17 +387,48 @@ fn grid_rows<D: RowDecode>(
     pixels
 }
 
-/// One precomputed MSAA gather tap: neighbour pixel `(dx, dy)`, sample `s`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct PixelTap {
-    dx: i64,
-    dy: i64,
-    s: usize,
-    w: f32,
+/// The 1-D taps of one MSAA sample index along one axis: the sample at
+/// offset `o` of pixel `p + d` is `d + o` pixels from pixel `p`'s centre, so
+/// its weight is `k(d + o)` for `d` in `first..first + w.len()`.
+#[derive(Clone, Debug, PartialEq)]
+struct PlaneTaps {
+    first: i64,
+    w: Vec<f32>,
+}
+
+impl PlaneTaps {
+    fn new(kernel: &Kernel1d, offset: i64) -> Self {
+        let o = offset as f64 / 256.0;
+        let reach = (f64::from(kernel.radius()) + 1.0).ceil() as i64;
+        let all: Vec<(i64, f64)> = (-reach..=reach)
+            .map(|d| (d, kernel.eval_f64(d as f64 + o)))
+            .filter(|&(_, w)| w != 0.0)
+            .collect();
+        Self {
+            first: all.first().map_or(0, |t| t.0),
+            w: all.iter().map(|t| t.1 as f32).collect(),
+        }
+    }
+
+    /// Taps `d` with `0 ≤ p + d < n`: their index range into `w`.
+    #[inline]
+    fn valid(&self, p: i64, n: i64) -> std::ops::Range<usize> {
+        let lo = (-p - self.first).clamp(0, self.w.len() as i64) as usize;
+        let hi = (n - p - self.first).clamp(0, self.w.len() as i64) as usize;
+        lo..hi.max(lo)
+    }
 }
 
 /// Resolves a buffer of `out_w × out_h` pixels with N samples each at
 /// `offsets` (sub-pixel units from the pixel centre, the same in every pixel).
+///
+/// The weight of sample `s` of pixel `(x + dx, y + dy)` for output pixel
+/// `(x, y)` is `k(dx + ox_s)·k(dy + oy_s)`. For a fixed `s` the samples form
+/// a regular grid (the pixel grid shifted by the offset), so the sum splits
+/// into N separable passes: per output row and sample index, a vertical pass
+/// into one f32 row, then a horizontal pass. Weights outside the image are
+/// dropped and the sum is divided by the remaining weight,
+/// `Σ_s (Σ_valid dx k)(Σ_valid dy k)`, per output pixel.
 ///
 /// # Errors
 /// [`ResolveError`] for an invalid kernel or a buffer of the wrong shape.
@@ -409,7 +440,7 @@ pub fn resolve_pixels(
 ) -> Result<Target, ResolveError> {
     kernel.validate()?;
     let (out_w, out_h) = (buf.width(), buf.height());
-    if buf.samples() != offsets.len() {
+    if buf.samples() != offsets.len() || offsets.is_empty() {
         return Err(ResolveError::Shape {
             width: out_w,
             height: out_h,
@@ -418,47 +449,59 @@ pub fn resolve_pixels(
             out_h,
         });
     }
-    let reach = (f64::from(kernel.radius()) + 0.5).ceil() as i64;
-    let mut taps = Vec::new();
-    for dy in -reach..=reach {
-        for dx in -reach..=reach {
-            for (s, o) in offsets.iter().enumerate() {
-                let fx = dx as f64 + o[0] as f64 / 256.0;
-                let fy = dy as f64 + o[1] as f64 / 256.0;
-                let w = kernel.eval_f64(fx) * kernel.eval_f64(fy);
-                if w != 0.0 {
-                    taps.push(PixelTap {
-                        dx,
-                        dy,
-                        s,
-                        w: w as f32,
-                    });
-                }
-            }
-        }
-    }
+    let tx: Vec<PlaneTaps> = offsets
+        .iter()
+        .map(|o| PlaneTaps::new(kernel, o[0]))
+        .collect();
+    let ty: Vec<PlaneTaps> = offsets
+        .iter()
+        .map(|o| PlaneTaps::new(kernel, o[1]))
+        .collect();
     let decode = Decode::new(encoding);
-    let (w, h, n) = (out_w as usize, out_h as i64, offsets.len());
+    let (w, n) = (out_w as usize, offsets.len());
+    let (wi, hi) = (i64::from(out_w), i64::from(out_h));
     let mut pixels = vec![[0u8; 4]; w * out_h as usize];
-    pixels.par_chunks_mut(w).enumerate().for_each(|(y, orow)| {
-        let y = y as i64;
-        for (x, o) in orow.iter_mut().enumerate() {
-            let x = x as i64;
-            let (mut sum, mut wsum) = (Vec4::ZERO, 0.0f32);
-            for t in &taps {
-                let (nx, ny) = (x + t.dx, y + t.dy);
-                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h {
-                    continue;
+    pixels.par_chunks_mut(w).enumerate().for_each_init(
+        || (vec![Vec4::ZERO; w], vec![Vec4::ZERO; w], vec![0f32; w]),
+        |(v, acc, wsum), (y, orow)| {
+            let y = y as i64;
+            acc.fill(Vec4::ZERO);
+            wsum.fill(0.0);
+            for s in 0..n {
+                let (px, py) = (&tx[s], &ty[s]);
+                // Vertical: v[x] = Σ_dy k(dy + oy)·sample(x, y + dy, s).
+                v.fill(Vec4::ZERO);
+                let yr = py.valid(y, hi);
+                let mut wy = 0.0;
+                for j in yr {
+                    let row = buf.row((y + py.first + j as i64) as u32);
+                    let kw = py.w[j];
+                    wy += kw;
+                    for (vx, cell) in v.iter_mut().zip(row.chunks_exact(n)) {
+                        *vx += decode.get(cell[s]) * kw;
+                    }
                 }
-                let p = buf.data()[(ny as usize * w + nx as usize) * n + t.s];
-                sum += decode.get(p) * t.w;
-                wsum += t.w;
+                // Horizontal: acc[x] += Σ_dx k(dx + ox)·v[x + dx].
+                for x in 0..wi {
+                    let r = px.valid(x, wi);
+                    let base = (x + px.first) as usize;
+                    let mut sum = Vec4::ZERO;
+                    let mut wx = 0.0;
+                    for i in r {
+                        sum += v[base + i] * px.w[i];
+                        wx += px.w[i];
+                    }
+                    acc[x as usize] += sum;
+                    wsum[x as usize] += wx * wy;
+                }
             }
-            // Every pixel's own samples are within 1/2 px, where every kernel
-            // is positive, so wsum > 0.
-            *o = decode.put(sum / wsum);
-        }
-    });
+            // Each pixel's own samples are within 1/2 px, where every kernel
+            // is positive, so the weight sum is > 0.
+            for ((o, &a), &ws) in orow.iter_mut().zip(acc.iter()).zip(wsum.iter()) {
+                *o = decode.put(a / ws);
+            }
+        },
+    );
     Ok(Target::from_pixels(out_w, out_h, pixels))
 }
 
@@ -676,6 +719,55 @@ mod tests {
         assert_eq!(lin.pixel(0, 0)[0], 128);
         assert_eq!(srgb.pixel(0, 0)[0], 188);
         assert_eq!(srgb.pixel(0, 0)[3], 255);
+    }
+
+    #[test]
+    fn msaa_resolve_matches_a_direct_gather() {
+        let buf = noise(10, 7, 4);
+        let offs = crate::positions::MsaaOffsets::standard(4).unwrap();
+        for kernel in kernels() {
+            let t = resolve_pixels(&buf, offs.as_slice(), &kernel, Encoding::Linear).unwrap();
+            for y in 0..7i64 {
+                for x in 0..10i64 {
+                    let (mut v, mut ws) = ([0f64; 4], 0.0);
+                    for dy in -4..=4i64 {
+                        for dx in -4..=4i64 {
+                            let (nx, ny) = (x + dx, y + dy);
+                            if !(0..10).contains(&nx) || !(0..7).contains(&ny) {
+                                continue;
+                            }
+                            for (s, o) in offs.as_slice().iter().enumerate() {
+                                let wgt = kernel.eval_f64(dx as f64 + o[0] as f64 / 256.0)
+                                    * kernel.eval_f64(dy as f64 + o[1] as f64 / 256.0);
+                                let p = buf.data()[(ny as usize * 10 + nx as usize) * 4 + s];
+                                for c in 0..4 {
+                                    v[c] += wgt * f64::from(p[c]) / 255.0;
+                                }
+                                ws += wgt;
+                            }
+                        }
+                    }
+                    let got = t.pixel(x as u32, y as u32);
+                    for c in 0..4 {
+                        let want = ((v[c] / ws).clamp(0.0, 1.0) * 255.0).round();
+                        assert!(
+                            (f64::from(got[c]) - want).abs() <= 1.0,
+                            "{kernel} ({x},{y})"
+                        );
+                    }
+                }
+            }
+        }
+        // With the box, each pixel is the mean of its own samples.
+        let t = resolve_pixels(
+            &buf,
+            offs.as_slice(),
+            &Kernel1d::Box { radius: 0.5 },
+            Encoding::Linear,
+        )
+        .unwrap();
+        let own: u32 = (0..4).map(|s| u32::from(buf.data()[s][0])).sum();
+        assert!(u32::from(t.pixel(0, 0)[0]).abs_diff((own + 2) / 4) <= 1);
     }
 
     #[test]
