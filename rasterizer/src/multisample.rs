@@ -21,7 +21,7 @@ use crate::bin::{Bins, FULL_TILE, TILE_SIZE};
 use crate::fixed::SUBPIXEL_ONE;
 use crate::frame::{check_size, setup_draws, Draw, FrameError, RenderSettings};
 use crate::interp::{w_quad, Plane};
-use crate::positions::{SampleOffsets, MAX_CELL_SAMPLES};
+use crate::positions::{SampleOffsets, MAX_CELL_SAMPLES, MAX_OFFSET};
 use crate::quad::Quad;
 use crate::raster::raster_tile;
 use crate::sample_buffer::SampleBuffer;
@@ -245,6 +245,8 @@ impl<S: QuadShader<N>, P: SampleOffsets, const N: usize> Ctx<'_, '_, S, P, N> {
             let base = ((py - origin.1) as usize * ts + (px - origin.0) as usize) * m;
             for s in 0..m {
                 let [ox, oy] = offs[lane][s];
+                // The dilation (and the edge-value budget) assume this bound.
+                debug_assert!(ox.abs() <= MAX_OFFSET && oy.abs() <= MAX_OFFSET);
                 if !covers(&tri.edges, px, py, ox, oy) {
                     continue;
                 }

@@ -264,8 +264,10 @@ struct LinearBytes;
 impl RowDecode for LinearBytes {
     #[inline]
     fn add_row(&self, acc: &mut [f32], bytes: &[u8], w: f32) {
+        // One fused multiply-add per value (a single instruction on the
+        // x86-64-v3 target); the result is the same on every thread.
         for (a, &b) in acc.iter_mut().zip(bytes) {
-            *a += w * f32::from(b);
+            *a = f32::from(b).mul_add(w, *a);
         }
     }
 
@@ -377,7 +379,7 @@ fn grid_rows<D: RowDecode>(
                         let src = &acc[4 * sx..4 * (sx + t)];
                         let mut sum = Vec4::ZERO;
                         for (c, &wi) in src.chunks_exact(4).zip(wx) {
-                            sum += Vec4::from_slice(c) * wi;
+                            sum = Vec4::from_slice(c).mul_add(Vec4::splat(wi), sum);
                         }
                         *o = decode.finish(sum);
                     }
@@ -457,6 +459,20 @@ pub fn resolve_pixels(
         .iter()
         .map(|o| PlaneTaps::new(kernel, o[1]))
         .collect();
+    // An interior pixel's total weight; zero means the kernel misses every
+    // sample (e.g. a box narrower than the sample pattern): an error, not NaN.
+    let interior: f64 = tx
+        .iter()
+        .zip(&ty)
+        .map(|(a, b)| {
+            let sa: f64 = a.w.iter().map(|&v| f64::from(v)).sum();
+            let sb: f64 = b.w.iter().map(|&v| f64::from(v)).sum();
+            sa * sb
+        })
+        .sum();
+    if !interior.is_finite() || interior <= texunit::kernel::MIN_WEIGHT_SUM {
+        return Err(KernelError::DegenerateWeights(interior).into());
+    }
     let decode = Decode::new(encoding);
     let (w, n) = (out_w as usize, offsets.len());
     let (wi, hi) = (i64::from(out_w), i64::from(out_h));
@@ -495,10 +511,10 @@ pub fn resolve_pixels(
                     wsum[x as usize] += wx * wy;
                 }
             }
-            // Each pixel's own samples are within 1/2 px, where every kernel
-            // is positive, so the weight sum is > 0.
+            // Interior sums are > 0 (checked above); a border pixel keeps at
+            // least its own samples' weights, so this is a guard, not a path.
             for ((o, &a), &ws) in orow.iter_mut().zip(acc.iter()).zip(wsum.iter()) {
-                *o = decode.put(a / ws);
+                *o = decode.put(if ws > 0.0 { a / ws } else { Vec4::ZERO });
             }
         },
     );
@@ -776,6 +792,25 @@ mod tests {
         let b = Kernel1d::Box { radius: 0.5 };
         assert!(resolve_grid(&buf, 3, 2, 2, &b, Encoding::Linear).is_err());
         assert!(resolve_pixels(&buf, &[[0, 0], [1, 1]], &b, Encoding::Linear).is_err());
+        // A box narrower than MSAA 4's pattern misses every sample.
+        let offs = crate::positions::MsaaOffsets::standard(4).unwrap();
+        let ms = SampleBuffer::filled(4, 4, 4, [9; 4]);
+        let narrow = Kernel1d::Box { radius: 0.1 };
+        assert!(matches!(
+            resolve_pixels(&ms, offs.as_slice(), &narrow, Encoding::Linear),
+            Err(ResolveError::Kernel(KernelError::DegenerateWeights(_)))
+        ));
+        assert!(matches!(
+            resolve_grid(
+                &SampleBuffer::filled(4, 4, 1, [9; 4]),
+                2,
+                2,
+                2,
+                &narrow,
+                Encoding::Linear
+            ),
+            Err(ResolveError::Kernel(KernelError::DegenerateWeights(_)))
+        ));
         let bad = Kernel1d::Box { radius: -1.0 };
         assert!(matches!(
             resolve_grid(&buf, 4, 2, 2, &bad, Encoding::Linear),

@@ -35,6 +35,12 @@ use core::fmt;
 /// want to spend; wider filters are rejected by [`Kernel1d::validate`].
 pub const MAX_RADIUS: f32 = 16.0;
 
+/// Smallest accepted Gaussian σ, in output samples. The nearest sample of a
+/// resolve is at most 1/2 output pixel away and usually 1/16 or more; below
+/// σ = 1/64 its weight `exp(−x²/2σ²)` underflows, leaving nothing to
+/// normalise.
+pub const MIN_SIGMA: f32 = 1.0 / 64.0;
+
 /// Largest accepted Lanczos parameter `a` (support radius `a`).
 pub const MAX_LANCZOS_A: u32 = 8;
 
@@ -53,8 +59,8 @@ pub enum KernelError {
     /// A radius is not finite, not positive, or above [`MAX_RADIUS`].
     #[error("filter radius {0} must be finite, > 0 and <= {MAX_RADIUS}")]
     Radius(f32),
-    /// The Gaussian's standard deviation is not finite or not positive.
-    #[error("Gaussian sigma {0} must be finite and > 0")]
+    /// The Gaussian's standard deviation is not finite or below [`MIN_SIGMA`].
+    #[error("Gaussian sigma {0} must be finite and >= {MIN_SIGMA}")]
     Sigma(f32),
     /// A Mitchell–Netravali parameter is not finite or out of range.
     #[error(
@@ -187,7 +193,7 @@ impl Kernel1d {
                 }
             }
             Self::Gaussian { sigma, radius } => {
-                if !(sigma.is_finite() && sigma > 0.0) {
+                if !(sigma.is_finite() && sigma >= MIN_SIGMA) {
                     return Err(KernelError::Sigma(sigma));
                 }
                 if !radius_ok(radius) {
@@ -555,6 +561,10 @@ mod tests {
             },
             Kernel1d::Gaussian {
                 sigma: 0.0,
+                radius: 1.0,
+            },
+            Kernel1d::Gaussian {
+                sigma: MIN_SIGMA / 2.0,
                 radius: 1.0,
             },
             Kernel1d::Gaussian {
