@@ -205,17 +205,19 @@ impl AaArgs {
         }
     }
 
-    /// A short label of the mode and filter, e.g. `ssaa4/mitchell`, or `off`.
+    /// A short label of the mode, pattern and filter, e.g.
+    /// `ssaa4/grid/mitchell`, `msaa4/catmull-rom`, or `off`.
     #[must_use]
     pub fn label(settings: &AaSettings) -> String {
+        let filter = if settings.kernel == Kernel1d::catmull_rom() {
+            "catmull-rom"
+        } else {
+            settings.kernel.name()
+        };
         match settings.mode {
             AaMode::Off => "off".to_owned(),
-            AaMode::Ssaa { k } => format!(
-                "ssaa{k}/{}/{}",
-                settings.pattern.name(),
-                settings.kernel.name()
-            ),
-            AaMode::Msaa { n } => format!("msaa{n}/{}", settings.kernel.name()),
+            AaMode::Ssaa { k } => format!("ssaa{k}/{}/{filter}", settings.pattern.name()),
+            AaMode::Msaa { n } => format!("msaa{n}/{filter}"),
         }
     }
 }

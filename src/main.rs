@@ -206,7 +206,8 @@ fn render(a: &RenderArgs) -> Result<()> {
         r.image.height(),
         &r.image.as_bytes(),
     )?;
-    let stats = Stats::new(&scene.name, a.filter.name(), pool.current_num_threads(), &r);
+    let mut stats = Stats::new(&scene.name, a.filter.name(), pool.current_num_threads(), &r);
+    stats.aa = AaArgs::label(&opts.aa);
     if let Some(path) = &a.stats {
         let json = serde_json::to_vec_pretty(&stats).context("cannot encode the stats")?;
         write_atomic(path, &json)?;

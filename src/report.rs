@@ -47,6 +47,9 @@ pub struct Stats {
     pub lookups: u64,
     /// Texel fetches.
     pub texel_fetches: u64,
+    /// Anti-aliasing mode, pattern and resolve filter (`off`, `ssaa4/grid/box`,
+    /// `msaa4/mitchell`, ...); [`Stats::new`] says `off`, the caller fills it in.
+    pub aa: String,
     /// Part of `time_ms` spent in the anti-aliasing resolve (0 without AA).
     /// With AA, `pixels_covered`, `pixels_written` count samples.
     pub resolve_ms: f64,
@@ -78,6 +81,7 @@ impl Stats {
             blocks_full: f.blocks_full,
             lookups: r.texture.lookups,
             texel_fetches: r.texture.texel_fetches,
+            aa: "off".to_owned(),
             resolve_ms: r.resolve_time.as_secs_f64() * 1e3,
         }
     }

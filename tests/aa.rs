@@ -294,8 +294,9 @@ fn check_coverage(tri: [DVec2; 3], k: u32, pattern: SamplePattern) -> f64 {
                 "{pattern:?} K={k} tri {tri:?} pixel ({x}, {y}): {got} vs exact {exact}, bound {bound}"
             );
             // tiny-skia's own AA is within 1/4 of the area per crossing edge here
-            // (its supersampled scan conversion); our result must agree with it to
-            // the sum of both bounds.
+            // (observed: at most 0.21, at the tips of the thin wedges, where two
+            // edges cross a pixel); our result must agree with it to the sum of
+            // both bounds.
             let sk = skia[(y * w + x) as usize];
             assert!(
                 (sk - exact).abs() <= edges * 0.25 + slack,
