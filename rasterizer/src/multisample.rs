@@ -61,6 +61,19 @@ pub fn render_samples<S: QuadShader<N>, P: SampleOffsets, const N: usize>(
     progress: Option<&AtomicUsize>,
     draws: &[Draw<'_, S, N>],
 ) -> Result<SampleFrame<S::Local>, FrameError> {
+    // Decided once per frame: each choice is its own monomorphised pipeline.
+    match shade_at {
+        ShadeAt::Sample => render_with::<S, P, N, true>(settings, offsets, progress, draws),
+        ShadeAt::Centre => render_with::<S, P, N, false>(settings, offsets, progress, draws),
+    }
+}
+
+fn render_with<S: QuadShader<N>, P: SampleOffsets, const N: usize, const AT_SAMPLE: bool>(
+    settings: &RenderSettings,
+    offsets: &P,
+    progress: Option<&AtomicUsize>,
+    draws: &[Draw<'_, S, N>],
+) -> Result<SampleFrame<S::Local>, FrameError> {
     let (width, height) = (settings.width, settings.height);
     check_size(width, height)?;
     let m = offsets.count().clamp(1, MAX_CELL_SAMPLES);
@@ -74,7 +87,7 @@ pub fn render_samples<S: QuadShader<N>, P: SampleOffsets, const N: usize>(
     }
     let mut data = vec![[0u8; 4]; width as usize * height as usize * m];
     let slots = tile_slots(&mut data, width as usize, m);
-    let ctx = Ctx {
+    let ctx = Ctx::<'_, '_, S, P, N, AT_SAMPLE> {
         exact: &exact,
         dilated: &dilated,
         owner: &owner,
@@ -82,7 +95,6 @@ pub fn render_samples<S: QuadShader<N>, P: SampleOffsets, const N: usize>(
         settings,
         offsets,
         m,
-        shade_at,
     };
     let cells = (TILE_SIZE * TILE_SIZE) as usize * m;
     let (tile_stats, local) = slots
@@ -159,7 +171,7 @@ struct Scratch {
     color: Vec<[u8; 4]>,
 }
 
-struct Ctx<'a, 'd, S, P, const N: usize> {
+struct Ctx<'a, 'd, S, P, const N: usize, const AT_SAMPLE: bool> {
     exact: &'a [Triangle<N>],
     dilated: &'a [Triangle<N>],
     owner: &'a [u32],
@@ -167,10 +179,11 @@ struct Ctx<'a, 'd, S, P, const N: usize> {
     settings: &'a RenderSettings,
     offsets: &'a P,
     m: usize,
-    shade_at: ShadeAt,
 }
 
-impl<S: QuadShader<N>, P: SampleOffsets, const N: usize> Ctx<'_, '_, S, P, N> {
+impl<S: QuadShader<N>, P: SampleOffsets, const N: usize, const AT_SAMPLE: bool>
+    Ctx<'_, '_, S, P, N, AT_SAMPLE>
+{
     fn tile(
         &self,
         bin: &[u32],
@@ -264,7 +277,7 @@ impl<S: QuadShader<N>, P: SampleOffsets, const N: usize> Ctx<'_, '_, S, P, N> {
         }
         let mut oow = tri.oow.lanes(fx, fy);
         let mut attrs: [Vec4; N] = std::array::from_fn(|k| tri.attrs[k].lanes(fx, fy));
-        if self.shade_at == ShadeAt::Sample {
+        if AT_SAMPLE {
             // One sample per cell: shade where it is (helper lanes at their
             // own, possibly uncovered, sample so derivatives stay on the grid).
             for (lane, off) in offs.iter_mut().enumerate() {
