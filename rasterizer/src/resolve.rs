@@ -253,6 +253,16 @@ impl AxisTaps {
 trait RowDecode: Sync {
     /// `acc[i] += w · value(bytes[i])` for a flattened RGBA row.
     fn add_row(&self, acc: &mut [f32], bytes: &[u8], w: f32);
+
+    /// One sample in filter space (before [`Self::finish`]'s scaling).
+    fn get(&self, p: [u8; 4]) -> Vec4;
+
+    /// Four rows at once (one pass over `acc` instead of four).
+    fn add_rows4(&self, acc: &mut [f32], rows: [&[u8]; 4], w: [f32; 4]) {
+        for (r, wi) in rows.into_iter().zip(w) {
+            self.add_row(acc, r, wi);
+        }
+    }
     /// Filter-space RGBA → output bytes (clamped, rounded).
     fn finish(&self, v: Vec4) -> [u8; 4];
 }
@@ -263,11 +273,38 @@ struct LinearBytes;
 
 impl RowDecode for LinearBytes {
     #[inline]
+    fn get(&self, p: [u8; 4]) -> Vec4 {
+        Vec4::new(
+            f32::from(p[0]),
+            f32::from(p[1]),
+            f32::from(p[2]),
+            f32::from(p[3]),
+        )
+    }
+
+    #[inline]
     fn add_row(&self, acc: &mut [f32], bytes: &[u8], w: f32) {
         // One fused multiply-add per value (a single instruction on the
         // x86-64-v3 target); the result is the same on every thread.
         for (a, &b) in acc.iter_mut().zip(bytes) {
             *a = f32::from(b).mul_add(w, *a);
+        }
+    }
+
+    /// The vertical pass is bound by loads and stores of `acc`: taking four
+    /// rows per pass cuts that traffic by four (the sum order per value stays
+    /// fixed, so results do not depend on threads).
+    #[inline]
+    fn add_rows4(&self, acc: &mut [f32], rows: [&[u8]; 4], w: [f32; 4]) {
+        let n = acc.len();
+        let (r0, r1, r2, r3) = (&rows[0][..n], &rows[1][..n], &rows[2][..n], &rows[3][..n]);
+        for i in 0..n {
+            let mut a = acc[i];
+            a = f32::from(r0[i]).mul_add(w[0], a);
+            a = f32::from(r1[i]).mul_add(w[1], a);
+            a = f32::from(r2[i]).mul_add(w[2], a);
+            a = f32::from(r3[i]).mul_add(w[3], a);
+            acc[i] = a;
         }
     }
 
@@ -281,6 +318,11 @@ impl RowDecode for LinearBytes {
 struct SrgbBytes(Decode);
 
 impl RowDecode for SrgbBytes {
+    #[inline]
+    fn get(&self, p: [u8; 4]) -> Vec4 {
+        self.0.get(p)
+    }
+
     #[inline]
     fn add_row(&self, acc: &mut [f32], bytes: &[u8], w: f32) {
         for (a4, b4) in acc.chunks_exact_mut(4).zip(bytes.chunks_exact(4)) {
@@ -369,9 +411,16 @@ fn grid_rows<D: RowDecode>(
                 for (j, orow) in out.chunks_exact_mut(w).enumerate() {
                     let (s, wy) = ty.taps(ci * ROWS_PER_TASK + j);
                     acc.fill(0.0);
-                    for (i, &wi) in wy.iter().enumerate() {
-                        let row = buf.row((s + i) as u32).as_flattened();
-                        decode.add_row(acc, row, wi);
+                    let row = |i: usize| buf.row((s + i) as u32).as_flattened();
+                    let mut quads = wy.chunks_exact(4);
+                    for (q, c) in quads.by_ref().enumerate() {
+                        let i = 4 * q;
+                        let rows = [row(i), row(i + 1), row(i + 2), row(i + 3)];
+                        decode.add_rows4(acc, rows, [c[0], c[1], c[2], c[3]]);
+                    }
+                    let done = wy.len() - quads.remainder().len();
+                    for (i, &wi) in quads.remainder().iter().enumerate() {
+                        decode.add_row(acc, row(done + i), wi);
                     }
                     let t = tx.width();
                     for (x, o) in orow.iter_mut().enumerate() {
@@ -473,10 +522,59 @@ pub fn resolve_pixels(
     if !interior.is_finite() || interior <= texunit::kernel::MIN_WEIGHT_SUM {
         return Err(KernelError::DegenerateWeights(interior).into());
     }
-    let decode = Decode::new(encoding);
-    let (w, n) = (out_w as usize, offsets.len());
-    let (wi, hi) = (i64::from(out_w), i64::from(out_h));
-    let mut pixels = vec![[0u8; 4]; w * out_h as usize];
+    // A kernel that reaches only the pixel's own samples (the box of radius
+    // 1/2: every offset is within 1/2 px, no neighbour's is): a weighted mean
+    // of N samples per pixel, what a GPU's MSAA resolve does.
+    let own_only = tx.iter().chain(&ty).all(|t| t.first == 0 && t.w.len() == 1);
+    let pixels = match (encoding, own_only) {
+        (Encoding::Linear, true) => msaa_own(buf, &tx, &ty, &LinearBytes),
+        (Encoding::Linear, false) => msaa_rows(buf, &tx, &ty, &LinearBytes),
+        (Encoding::Srgb, true) => msaa_own(buf, &tx, &ty, &SrgbBytes(Decode::new(Encoding::Srgb))),
+        (Encoding::Srgb, false) => {
+            msaa_rows(buf, &tx, &ty, &SrgbBytes(Decode::new(Encoding::Srgb)))
+        }
+    };
+    Ok(Target::from_pixels(out_w, out_h, pixels))
+}
+
+/// MSAA resolve when every weight is on the pixel's own samples.
+fn msaa_own<D: RowDecode>(
+    buf: &SampleBuffer,
+    tx: &[PlaneTaps],
+    ty: &[PlaneTaps],
+    decode: &D,
+) -> Vec<[u8; 4]> {
+    let n = buf.samples();
+    let raw: Vec<f64> = tx
+        .iter()
+        .zip(ty)
+        .map(|(a, b)| f64::from(a.w[0]) * f64::from(b.w[0]))
+        .collect();
+    let total: f64 = raw.iter().sum();
+    let ws: Vec<f32> = raw.iter().map(|&v| (v / total) as f32).collect();
+    let w = buf.width() as usize;
+    let mut pixels = vec![[0u8; 4]; w * buf.height() as usize];
+    pixels.par_chunks_mut(w).enumerate().for_each(|(y, orow)| {
+        for (o, cell) in orow.iter_mut().zip(buf.row(y as u32).chunks_exact(n)) {
+            let mut sum = Vec4::ZERO;
+            for (&p, &k) in cell.iter().zip(&ws) {
+                sum = decode.get(p).mul_add(Vec4::splat(k), sum);
+            }
+            *o = decode.finish(sum);
+        }
+    });
+    pixels
+}
+
+fn msaa_rows<D: RowDecode>(
+    buf: &SampleBuffer,
+    tx: &[PlaneTaps],
+    ty: &[PlaneTaps],
+    decode: &D,
+) -> Vec<[u8; 4]> {
+    let (w, n) = (buf.width() as usize, buf.samples());
+    let (wi, hi) = (i64::from(buf.width()), i64::from(buf.height()));
+    let mut pixels = vec![[0u8; 4]; w * buf.height() as usize];
     pixels.par_chunks_mut(w).enumerate().for_each_init(
         || (vec![Vec4::ZERO; w], vec![Vec4::ZERO; w], vec![0f32; w]),
         |(v, acc, wsum), (y, orow)| {
@@ -487,38 +585,52 @@ pub fn resolve_pixels(
                 let (px, py) = (&tx[s], &ty[s]);
                 // Vertical: v[x] = Σ_dy k(dy + oy)·sample(x, y + dy, s).
                 v.fill(Vec4::ZERO);
-                let yr = py.valid(y, hi);
                 let mut wy = 0.0;
-                for j in yr {
+                for j in py.valid(y, hi) {
                     let row = buf.row((y + py.first + j as i64) as u32);
                     let kw = py.w[j];
                     wy += kw;
                     for (vx, cell) in v.iter_mut().zip(row.chunks_exact(n)) {
-                        *vx += decode.get(cell[s]) * kw;
+                        *vx = decode.get(cell[s]).mul_add(Vec4::splat(kw), *vx);
                     }
                 }
-                // Horizontal: acc[x] += Σ_dx k(dx + ox)·v[x + dx].
-                for x in 0..wi {
-                    let r = px.valid(x, wi);
+                // Horizontal: acc[x] += Σ_dx k(dx + ox)·v[x + dx]. Interior
+                // outputs (every tap inside the row) skip the range clamps.
+                let len = px.w.len() as i64;
+                let (lo, hi_x) = (
+                    (-px.first).clamp(0, wi),
+                    (wi - px.first - len + 1).clamp(0, wi),
+                );
+                let full: f32 = px.w.iter().sum();
+                let hi_x = hi_x.max(lo);
+                for x in (0..lo).chain(hi_x..wi) {
                     let base = (x + px.first) as usize;
-                    let mut sum = Vec4::ZERO;
-                    let mut wx = 0.0;
-                    for i in r {
-                        sum += v[base + i] * px.w[i];
+                    let (mut sum, mut wx) = (Vec4::ZERO, 0.0);
+                    for i in px.valid(x, wi) {
+                        sum = v[base + i].mul_add(Vec4::splat(px.w[i]), sum);
                         wx += px.w[i];
                     }
                     acc[x as usize] += sum;
                     wsum[x as usize] += wx * wy;
                 }
+                for x in lo..hi_x {
+                    let base = (x + px.first) as usize;
+                    let mut sum = Vec4::ZERO;
+                    for (&vv, &k) in v[base..base + px.w.len()].iter().zip(&px.w) {
+                        sum = vv.mul_add(Vec4::splat(k), sum);
+                    }
+                    acc[x as usize] += sum;
+                    wsum[x as usize] += full * wy;
+                }
             }
             // Interior sums are > 0 (checked above); a border pixel keeps at
             // least its own samples' weights, so this is a guard, not a path.
             for ((o, &a), &ws) in orow.iter_mut().zip(acc.iter()).zip(wsum.iter()) {
-                *o = decode.put(if ws > 0.0 { a / ws } else { Vec4::ZERO });
+                *o = decode.finish(if ws > 0.0 { a / ws } else { Vec4::ZERO });
             }
         },
     );
-    Ok(Target::from_pixels(out_w, out_h, pixels))
+    pixels
 }
 
 #[cfg(test)]
