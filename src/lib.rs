@@ -8,6 +8,7 @@
 //! scenes::Scene ──► render::render_scene ──► rasterizer::render ──► quads ──► texunit::sample_quad_with
 //! ```
 
+pub mod aa_args;
 pub mod bench;
 pub mod canvas;
 pub mod colormap;
@@ -22,3 +23,4 @@ pub mod render;
 pub mod report;
 pub mod scene_load;
 pub mod shade;
+pub mod tile_progress;

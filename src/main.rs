@@ -8,11 +8,13 @@ use clap::parser::ValueSource;
 use clap::{ArgMatches, Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
 use rasterizer::CullMode;
 use scenes::SizeOverride;
+use texrast::aa_args::AaArgs;
 use texrast::bench::bench_one;
 use texrast::exit::RenderFailure;
 use texrast::heatmap::{heatmap, Scale};
 use texrast::output::{check_destination, write_atomic, write_png};
-use texrast::render::{render_scene, FilterChoice, RenderOptions};
+use texrast::render::render_scene_with_progress;
+use texrast::render::{FilterChoice, RenderOptions};
 use texrast::report::Stats;
 use texrast::scene_load::{
     apply_scene_sampler, cull_mode, filter_choice, load_scene, scene_filter, unapplied_settings,
@@ -124,6 +126,8 @@ struct RenderArgs {
     /// (turns the texture counters on).
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    aa: AaArgs,
 }
 
 /// Texture-unit options shared by `render` and `bench`.
@@ -256,6 +260,42 @@ struct BenchArgs {
     json: Option<PathBuf>,
     #[command(flatten)]
     tex: TexArgs,
+    /// Also time anti-aliasing modes (`ssaaK`, `msaaN`), each with every
+    /// `--resolves` filter, e.g. `--aa ssaa2,ssaa4,ssaa8,msaa4`.
+    #[arg(long, value_delimiter = ',')]
+    aa: Vec<String>,
+    /// Resolve filters for the `--aa` rows.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "box,tent,gaussian,mitchell,catmull-rom,lanczos"
+    )]
+    resolves: Vec<texrast::aa_args::ResolveArg>,
+    /// Texture filter of the `--aa` rows.
+    #[arg(long, value_enum, default_value_t = FilterChoice::Bilinear)]
+    aa_filter: FilterChoice,
+    /// Timed frames per `--aa` row.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100000))]
+    aa_frames: u32,
+    /// Write the `--aa` rows as JSON here.
+    #[arg(long)]
+    aa_json: Option<PathBuf>,
+}
+
+/// `ssaa4` / `msaa8` → the options of that mode with resolve filter `resolve`.
+fn aa_mode(name: &str, resolve: texrast::aa_args::ResolveArg) -> Result<AaArgs> {
+    let bad = || anyhow::anyhow!("--aa {name:?}: expected ssaaK (K = 1..8) or msaaN (N = 2, 4, 8)");
+    let mut a = AaArgs::off();
+    a.resolve = resolve;
+    if let Some(k) = name.strip_prefix("ssaa") {
+        a.ssaa = Some(k.parse().map_err(|_| bad())?);
+    } else if let Some(n) = name.strip_prefix("msaa") {
+        a.msaa = Some(n.parse().map_err(|_| bad())?);
+    } else {
+        return Err(bad());
+    }
+    Ok(a)
 }
 
 fn pool(threads: Option<u32>) -> Result<rayon::ThreadPool> {
@@ -309,15 +349,46 @@ fn render(a: &RenderArgs, m: &ArgMatches) -> Result<()> {
         filter,
         counters: a.stats.is_some() || a.json,
         cull,
+        aa: a.aa.settings()?,
         ..RenderOptions::default()
     };
     a.tex.apply(&mut opts);
     apply_scene_sampler(&scene, &mut opts, given);
+    // The supersampled grid must fit the fixed-point budget: bad input, not a failure.
+    if let rasterizer::aa::AaMode::Ssaa { k } = opts.aa.mode {
+        let max = rasterizer::fixed::MAX_TARGET_SIZE;
+        if u64::from(scene.width) * u64::from(k) > u64::from(max)
+            || u64::from(scene.height) * u64::from(k) > u64::from(max)
+        {
+            anyhow::bail!(
+                "--ssaa {k}: a {}x{} image needs a {}x{} sample grid, over {max} per side \
+                 (at most {} pixels per side at this factor)",
+                scene.width,
+                scene.height,
+                u64::from(scene.width) * u64::from(k),
+                u64::from(scene.height) * u64::from(k),
+                max / k
+            );
+        }
+    }
     opts.heatmap = a.heatmap;
     progress.stage("rendering");
-    let r = pool
-        .install(|| render_scene(&scene, &opts))
-        .map_err(|e| RenderFailure(e.into()))?;
+    // Anti-aliased renders can take long: a per-tile progress bar replaces the spinner.
+    let tiles = opts.aa.tiles(scene.width, scene.height);
+    let show_tiles = opts.aa.mode != rasterizer::aa::AaMode::Off && !a.quiet && !a.json;
+    let render = || {
+        pool.install(|| {
+            texrast::tile_progress::with_progress(tiles, show_tiles, |p| {
+                render_scene_with_progress(&scene, &opts, Some(p))
+            })
+        })
+    };
+    let r = if show_tiles {
+        progress.suspend(render)
+    } else {
+        render()
+    }
+    .map_err(|e| RenderFailure(e.into()))?;
     progress.stage("writing the PNG");
     if let (Some(kind), Some(values)) = (a.heatmap, &r.heat) {
         let scale = match kind {
@@ -340,7 +411,8 @@ fn render(a: &RenderArgs, m: &ArgMatches) -> Result<()> {
         r.image.height(),
         &r.image.as_bytes(),
     )?;
-    let stats = Stats::new(&scene.name, filter.name(), pool.current_num_threads(), &r);
+    let mut stats = Stats::new(&scene.name, filter.name(), pool.current_num_threads(), &r);
+    stats.aa = AaArgs::label(&opts.aa);
     if let Some(path) = &a.stats {
         let json = serde_json::to_vec_pretty(&stats).context("cannot encode the stats")?;
         write_atomic(path, &json)?;
@@ -356,18 +428,35 @@ fn render(a: &RenderArgs, m: &ArgMatches) -> Result<()> {
     if a.quiet {
         return Ok(());
     }
-    println!(
-        "texrast: {} {}x{} {} on {} threads: {:.2} ms, {} pixels covered, {} quads -> {}",
-        scene.name,
-        stats.width,
-        stats.height,
-        stats.filter,
-        stats.threads,
-        stats.time_ms,
-        stats.pixels_covered,
-        stats.quads,
-        a.out.display()
-    );
+    if opts.aa.mode == rasterizer::aa::AaMode::Off {
+        println!(
+            "texrast: {} {}x{} {} on {} threads: {:.2} ms, {} pixels covered, {} quads -> {}",
+            scene.name,
+            stats.width,
+            stats.height,
+            stats.filter,
+            stats.threads,
+            stats.time_ms,
+            stats.pixels_covered,
+            stats.quads,
+            a.out.display()
+        );
+    } else {
+        println!(
+            "texrast: {} {}x{} {} {} on {} threads: {:.2} ms (resolve {:.2} ms), {} samples covered, {} quads -> {}",
+            scene.name,
+            stats.width,
+            stats.height,
+            stats.filter,
+            stats.aa,
+            stats.threads,
+            stats.time_ms,
+            stats.resolve_ms,
+            stats.pixels_covered,
+            stats.quads,
+            a.out.display()
+        );
+    }
     Ok(())
 }
 
@@ -415,6 +504,55 @@ fn bench(a: &BenchArgs) -> Result<()> {
         write_atomic(
             path,
             &serde_json::to_vec_pretty(&rows).context("cannot encode the results")?,
+        )?;
+    }
+    if a.aa.is_empty() {
+        return Ok(());
+    }
+    // Validate every mode before the (long) run.
+    let mut modes = Vec::new();
+    for name in &a.aa {
+        for &r in &a.resolves {
+            modes.push(aa_mode(name, r)?.settings()?);
+        }
+    }
+    let mut aa_rows = Vec::new();
+    println!();
+    println!("| scene | anti-aliasing | frame ms | resolve ms | resolve % | lookups |");
+    println!("|---|---|---|---|---|---|");
+    for name in &a.scenes {
+        let size = SizeOverride {
+            width: Some(a.width),
+            height: Some(a.height),
+        };
+        let scene = load_scene(name, size)?;
+        for &m in &modes {
+            let row = pool.install(|| {
+                texrast::bench::bench_aa(
+                    &scene,
+                    a.aa_filter,
+                    m,
+                    a.threads as usize,
+                    1,
+                    a.aa_frames as usize,
+                )
+            })?;
+            println!(
+                "| {} | {} | {:.1} | {:.1} | {:.1} | {} |",
+                row.scene,
+                row.aa,
+                row.median_ms,
+                row.resolve_median_ms,
+                row.resolve_pct,
+                row.lookups
+            );
+            aa_rows.push(row);
+        }
+    }
+    if let Some(path) = &a.aa_json {
+        write_atomic(
+            path,
+            &serde_json::to_vec_pretty(&aa_rows).context("cannot encode the results")?,
         )?;
     }
     Ok(())

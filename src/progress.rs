@@ -34,6 +34,14 @@ impl Progress {
         }
     }
 
+    /// Runs `f` with the spinner hidden (another bar may draw meanwhile).
+    pub fn suspend<T>(&self, f: impl FnOnce() -> T) -> T {
+        match &self.0 {
+            Some(bar) => bar.suspend(f),
+            None => f(),
+        }
+    }
+
     /// Prints a line on stderr without tearing the spinner.
     pub fn warn(&self, line: &str) {
         match &self.0 {

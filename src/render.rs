@@ -1,15 +1,17 @@
 //! The join between the rasterizer and the texture unit: one frame of a scene.
 
+use std::sync::atomic::AtomicUsize;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use rasterizer::aa::{AaMode, AaSettings};
 use rasterizer::{ClipVertex, CullMode, Draw, FrameStats, RenderSettings, Target};
 use scenes::Scene;
 use texunit::cache::{mip_chain, AddressSpace, CacheConfig, CacheStats, Layout, TexelMemory};
 use texunit::{
-    AnisoKernel, AnisoMethod, BilinearKernel, EwaKernel, FelineKernel, FetchCounters, LodFormula,
-    MipFilter, MipmapKernel, NearestKernel, NoCounters, Pipeline, QuadKernel, Sampler, Texture,
-    Wrap,
+    AnisoKernel, AnisoMethod, BilinearKernel, EwaKernel, FelineKernel, FetchCounters, Format,
+    LodFormula, MipFilter, MipmapKernel, NearestKernel, NoCounters, Pipeline, QuadKernel, Sampler,
+    Texture, Wrap,
 };
 
 use crate::shade::{CacheLocal, HeatKind, HeatLocal, Local, ShaderCtx, TexShader};
@@ -93,6 +95,8 @@ pub struct RenderOptions {
     pub heatmap: Option<HeatKind>,
     /// Face culling.
     pub cull: CullMode,
+    /// Anti-aliasing: supersampling or MSAA and the resolve (off by default).
+    pub aa: AaSettings,
 }
 
 impl Default for RenderOptions {
@@ -109,6 +113,7 @@ impl Default for RenderOptions {
             layout: Layout::Blocked,
             heatmap: None,
             cull: CullMode::Back,
+            aa: AaSettings::default(),
         }
     }
 }
@@ -131,6 +136,8 @@ pub struct Rendered {
     /// Wall time of the frame: transform, clip, setup, binning, rasterization and
     /// shading. Excludes scene loading and image encoding.
     pub time: Duration,
+    /// The part of `time` spent resolving anti-aliasing samples (zero without AA).
+    pub resolve_time: Duration,
 }
 
 /// Why a frame could not be rendered.
@@ -142,6 +149,13 @@ pub enum RenderError {
     /// A texture does not fit the cache model's address space.
     #[error(transparent)]
     Memory(#[from] texunit::cache::MemoryError),
+    /// Invalid anti-aliasing settings or a sample grid over the budget.
+    #[error(transparent)]
+    Aa(#[from] rasterizer::aa::AaError),
+    /// Heatmaps are per pixel of the final image; with anti-aliasing a pixel is many
+    /// samples.
+    #[error("--heatmap cannot be combined with --ssaa or --msaa")]
+    HeatmapWithAa,
     /// A mesh names a material the scene does not have.
     #[error("mesh {mesh:?} uses material {material}, but the scene has {count}")]
     Material {
@@ -159,6 +173,19 @@ pub enum RenderError {
 /// # Errors
 /// [`RenderError`] when the scene's size, indices or materials are invalid.
 pub fn render_scene(scene: &Scene, opts: &RenderOptions) -> Result<Rendered, RenderError> {
+    render_scene_with_progress(scene, opts, None)
+}
+
+/// [`render_scene`], adding 1 to `progress` per finished tile (see
+/// [`AaSettings::tiles`] for the total).
+///
+/// # Errors
+/// As [`render_scene`].
+pub fn render_scene_with_progress(
+    scene: &Scene,
+    opts: &RenderOptions,
+    progress: Option<&AtomicUsize>,
+) -> Result<Rendered, RenderError> {
     for m in &scene.meshes {
         if m.material >= scene.materials.len() {
             return Err(RenderError::Material {
@@ -167,6 +194,9 @@ pub fn render_scene(scene: &Scene, opts: &RenderOptions) -> Result<Rendered, Ren
                 count: scene.materials.len(),
             });
         }
+    }
+    if opts.heatmap.is_some() && opts.aa.mode != AaMode::Off {
+        return Err(RenderError::HeatmapWithAa);
     }
     // Materials with the frame's filter, wrap and mip filter applied.
     let textures: Vec<Arc<Texture>> = scene
@@ -206,7 +236,16 @@ pub fn render_scene(scene: &Scene, opts: &RenderOptions) -> Result<Rendered, Ren
             )
         })
         .collect::<Result<Vec<TexelMemory>, _>>()?;
+    // A scene with sRGB textures renders to an sRGB target: colours are encoded on
+    // output, and the AA resolve filters in linear light.
+    let srgb = textures.iter().any(|t| t.format() == Format::Rgba8Srgb);
+    let mut aa_opts = *opts;
+    if srgb {
+        aa_opts.aa.encoding = rasterizer::resolve::Encoding::Srgb;
+    }
+    let opts = &aa_opts;
     let job = Job {
+        srgb,
         scene,
         opts,
         textures: &textures,
@@ -214,13 +253,13 @@ pub fn render_scene(scene: &Scene, opts: &RenderOptions) -> Result<Rendered, Ren
         memories: &memories,
     };
     let mut r = if opts.heatmap.is_some() {
-        dispatch::<HeatLocal>(pipeline, &job)?
+        dispatch::<HeatLocal>(pipeline, &job, progress)?
     } else if opts.cache.is_some() {
-        dispatch::<CacheLocal>(pipeline, &job)?
+        dispatch::<CacheLocal>(pipeline, &job, progress)?
     } else if opts.counters {
-        dispatch::<FetchCounters>(pipeline, &job)?
+        dispatch::<FetchCounters>(pipeline, &job, progress)?
     } else {
-        dispatch::<NoCounters>(pipeline, &job)?
+        dispatch::<NoCounters>(pipeline, &job, progress)?
     };
     r.levels_built = textures.iter().map(|t| t.levels_built()).sum();
     Ok(r)
@@ -233,20 +272,29 @@ struct Job<'a> {
     textures: &'a [Arc<Texture>],
     samplers: &'a [Sampler],
     memories: &'a [TexelMemory],
+    /// The target is sRGB (some material has an sRGB texture).
+    srgb: bool,
 }
 
-fn dispatch<C: Local>(pipeline: Pipeline, job: &Job<'_>) -> Result<Rendered, RenderError> {
+fn dispatch<C: Local>(
+    pipeline: Pipeline,
+    job: &Job<'_>,
+    progress: Option<&AtomicUsize>,
+) -> Result<Rendered, RenderError> {
     match pipeline {
-        Pipeline::Nearest => run::<NearestKernel, C>(job),
-        Pipeline::Bilinear => run::<BilinearKernel, C>(job),
-        Pipeline::Mipmapped => run::<MipmapKernel, C>(job),
-        Pipeline::Aniso => run::<AnisoKernel, C>(job),
-        Pipeline::Feline => run::<FelineKernel, C>(job),
-        Pipeline::Ewa => run::<EwaKernel, C>(job),
+        Pipeline::Nearest => run::<NearestKernel, C>(job, progress),
+        Pipeline::Bilinear => run::<BilinearKernel, C>(job, progress),
+        Pipeline::Mipmapped => run::<MipmapKernel, C>(job, progress),
+        Pipeline::Aniso => run::<AnisoKernel, C>(job, progress),
+        Pipeline::Feline => run::<FelineKernel, C>(job, progress),
+        Pipeline::Ewa => run::<EwaKernel, C>(job, progress),
     }
 }
 
-fn run<K: QuadKernel, C: Local>(job: &Job<'_>) -> Result<Rendered, RenderError> {
+fn run<K: QuadKernel, C: Local>(
+    job: &Job<'_>,
+    progress: Option<&AtomicUsize>,
+) -> Result<Rendered, RenderError> {
     let (scene, opts) = (job.scene, job.opts);
     let start = Instant::now();
     let mvp = scene.camera.view_proj_f32();
@@ -272,6 +320,7 @@ fn run<K: QuadKernel, C: Local>(job: &Job<'_>) -> Result<Rendered, RenderError> 
                 cache: opts.cache.unwrap_or_default(),
                 heat: opts.heatmap,
                 width: scene.width,
+                srgb: job.srgb,
             })
         })
         .collect();
@@ -293,12 +342,22 @@ fn run<K: QuadKernel, C: Local>(job: &Job<'_>) -> Result<Rendered, RenderError> 
         clear_depth: 1.0,
         cull: opts.cull,
     };
-    let mut frame = rasterizer::render(&settings, &draws)?;
+    let (mut frame, resolve_time) = if opts.aa.mode == AaMode::Off {
+        (
+            rasterizer::frame::render_with_progress(&settings, progress, &draws)?,
+            Duration::ZERO,
+        )
+    } else {
+        let f = rasterizer::aa::render_aa(&settings, &opts.aa, progress, &draws)?;
+        (f.frame, f.resolve_time)
+    };
     let time = start.elapsed();
     let heat = opts.heatmap.map(|_| {
         let mut v = vec![f32::NAN; scene.width as usize * scene.height as usize];
         for (i, x) in frame.shader.take_heat() {
-            v[i as usize] = x;
+            if let Some(slot) = v.get_mut(i as usize) {
+                *slot = x;
+            }
         }
         v
     });
@@ -310,5 +369,6 @@ fn run<K: QuadKernel, C: Local>(job: &Job<'_>) -> Result<Rendered, RenderError> 
         cache: frame.shader.cache_stats(),
         heat,
         time,
+        resolve_time,
     })
 }

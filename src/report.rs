@@ -70,6 +70,12 @@ pub struct Stats {
     /// Modelled texture-unit cycles: one per tap (a bilinear unit doing one footprint
     /// per clock, misses hidden by prefetching).
     pub tu_cycles: u64,
+    /// Anti-aliasing mode, pattern and resolve filter (`off`, `ssaa4/grid/box`,
+    /// `msaa4/mitchell`, ...); [`Stats::new`] says `off`, the caller fills it in.
+    pub aa: String,
+    /// Part of `time_ms` spent in the anti-aliasing resolve (0 without AA).
+    /// With AA, `pixels_covered`, `pixels_written` count samples.
+    pub resolve_ms: f64,
 }
 
 impl Stats {
@@ -124,6 +130,8 @@ impl Stats {
                 _ => 0.0,
             },
             tu_cycles: r.texture.taps,
+            aa: "off".to_owned(),
+            resolve_ms: r.resolve_time.as_secs_f64() * 1e3,
         }
     }
 }

@@ -63,6 +63,8 @@ pub struct ShaderCtx<'a> {
     pub heat: Option<HeatKind>,
     /// Frame width (pixel index = y * width + x).
     pub width: u32,
+    /// The target is sRGB: shaded (linear) colours are encoded on output.
+    pub srgb: bool,
 }
 
 /// A textured mesh's quad shader with pipeline `K` and per-tile state `L`.
@@ -84,6 +86,13 @@ impl<'a, K, L> TexShader<'a, K, L> {
     }
 }
 
+/// Linear RGB to sRGB-encoded values in `[0, 1]` (alpha stays linear), as a GPU writes
+/// an sRGB framebuffer.
+fn encode_srgb(c: Vec4) -> Vec4 {
+    let e = |v: f32| texunit::format::linear_to_srgb(f64::from(v.clamp(0.0, 1.0))) as f32;
+    Vec4::new(e(c.x), e(c.y), e(c.z), c.w)
+}
+
 #[inline]
 fn coords(quad: &Quad<2>) -> QuadCoords {
     QuadCoords {
@@ -97,7 +106,12 @@ impl<K: QuadKernel, L: Local> QuadShader<2> for TexShader<'_, K, L> {
 
     #[inline]
     fn shade(&self, quad: &Quad<2>, local: &mut L) -> [Vec4; 4] {
-        local.shade::<K>(&self.ctx, quad)
+        let c = local.shade::<K>(&self.ctx, quad);
+        if self.ctx.srgb {
+            c.map(encode_srgb)
+        } else {
+            c
+        }
     }
 
     fn merge(total: &mut L, part: L) {
