@@ -17,7 +17,8 @@ use texrast::render::render_scene_with_progress;
 use texrast::render::{FilterChoice, RenderOptions};
 use texrast::report::Stats;
 use texrast::scene_load::{
-    apply_scene_sampler, cull_mode, filter_choice, load_scene, scene_filter, unapplied_settings,
+    apply_scene_aa, apply_scene_sampler, cull_mode, filter_choice, load_scene, scene_filter,
+    unapplied_settings,
 };
 use texrast::shade::HeatKind;
 use texunit::cache::{CacheConfig, Layout};
@@ -349,7 +350,7 @@ fn render(a: &RenderArgs, m: &ArgMatches) -> Result<()> {
         filter,
         counters: a.stats.is_some() || a.json,
         cull,
-        aa: a.aa.settings()?,
+        aa: apply_scene_aa(&scene, a.aa.clone(), given).settings()?,
         ..RenderOptions::default()
     };
     a.tex.apply(&mut opts);

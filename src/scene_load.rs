@@ -152,17 +152,6 @@ pub fn apply_scene_sampler(scene: &Scene, opts: &mut RenderOptions, given: impl 
 pub fn unapplied_settings(scene: &Scene) -> Vec<String> {
     let mut out = Vec::new();
     let r = &scene.render;
-    let aa = [
-        ("ssaa", r.ssaa.is_some_and(|k| k > 1)),
-        ("msaa", r.msaa.is_some_and(|k| k > 1)),
-        ("jitter", r.jitter.is_some()),
-        ("resolve", r.resolve.is_some()),
-    ];
-    for (name, set) in aa {
-        if set {
-            out.push(format!("render.{name} is not applied by this build"));
-        }
-    }
     let per_frame = [
         (
             "filter",
@@ -268,4 +257,69 @@ mod tests {
         assert!(unapplied_settings(&s).is_empty());
         assert_eq!(scene_filter(&s), None);
     }
+}
+
+/// The scene file's anti-aliasing settings, for every AA flag that was not typed
+/// (`given` says which were).
+#[must_use]
+pub fn apply_scene_aa(
+    scene: &Scene,
+    mut aa: crate::aa_args::AaArgs,
+    given: impl Fn(&str) -> bool,
+) -> crate::aa_args::AaArgs {
+    use crate::aa_args::ResolveArg;
+    let r = &scene.render;
+    macro_rules! fill {
+        ($field:ident) => {
+            if !given(stringify!($field)) && r.$field.is_some() {
+                aa.$field = r.$field;
+            }
+        };
+    }
+    // A typed mode replaces the file's mode (SSAA and MSAA exclude each other).
+    if !given("msaa") {
+        fill!(ssaa);
+    }
+    // `msaa = 1` in a file means "off".
+    if !given("msaa") && !given("ssaa") {
+        if let Some(n) = r.msaa.filter(|&n| n > 1) {
+            aa.msaa = Some(n);
+        }
+    }
+    if !given("seed") {
+        if let Some(seed) = r.seed {
+            aa.seed = seed;
+        }
+    }
+    if !given("resolve") {
+        if let Some(f) = r.resolve {
+            aa.resolve = match f {
+                scenes::ResolveFilter::Box => ResolveArg::Box,
+                scenes::ResolveFilter::Tent => ResolveArg::Tent,
+                scenes::ResolveFilter::Gaussian => ResolveArg::Gaussian,
+                scenes::ResolveFilter::Mitchell => ResolveArg::Mitchell,
+                scenes::ResolveFilter::CatmullRom => ResolveArg::CatmullRom,
+                scenes::ResolveFilter::Lanczos => ResolveArg::Lanczos,
+            };
+        }
+    }
+    // A file may set every parameter; only those of the chosen mode and filter apply
+    // (on the command line the others are errors).
+    if aa.ssaa.is_some() && aa.msaa.is_none() {
+        fill!(jitter);
+    }
+    match aa.resolve {
+        ResolveArg::Box | ResolveArg::Tent => fill!(filter_radius),
+        ResolveArg::Gaussian => {
+            fill!(filter_radius);
+            fill!(gaussian_sigma);
+        }
+        ResolveArg::Mitchell => {
+            fill!(mitchell_b);
+            fill!(mitchell_c);
+        }
+        ResolveArg::CatmullRom => {}
+        ResolveArg::Lanczos => fill!(lanczos_a),
+    }
+    aa
 }

@@ -419,3 +419,37 @@ fn scene_settings_apply_unless_the_flag_is_typed() {
     let v = run(&["--cull", "back"]);
     assert_eq!(v["filter"], "nearest");
 }
+
+#[test]
+fn scene_anti_aliasing_applies_and_a_typed_mode_replaces_it() {
+    let d = Dir::new();
+    // The file sets every resolve parameter; only the chosen filter's apply.
+    let scene = d.write(
+        "aa.toml",
+        "[render]\nwidth = 48\nheight = 32\nssaa = 2\njitter = 1.0\nseed = 7\nmsaa = 1\n\
+         resolve = \"mitchell\"\nfilter_radius = 2.0\nmitchell_b = 0.5\nmitchell_c = 0.25\n\
+         lanczos_a = 2\n[[meshes]]\nplane = {}\n",
+    );
+    let run = |extra: &[&str]| -> serde_json::Value {
+        let out = d.path("o.png");
+        let out_s = out.to_string_lossy().into_owned();
+        let mut args = vec!["render", "--scene", &scene, "--json", "--out", &out_s];
+        args.extend_from_slice(extra);
+        let o = texrast(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let v = run(&[]);
+    let aa = v["aa"].as_str().unwrap_or_default().to_owned();
+    assert!(
+        aa.starts_with("ssaa2/") && aa.ends_with("/mitchell"),
+        "{aa}"
+    );
+    // Typed MSAA replaces the file's SSAA (and its jitter).
+    let v = run(&["--msaa", "4"]);
+    assert_eq!(v["aa"], "msaa4/mitchell");
+    // A typed resolve replaces the file's, and the file's Mitchell parameters drop out.
+    let v = run(&["--resolve", "lanczos"]);
+    let aa = v["aa"].as_str().unwrap_or_default().to_owned();
+    assert!(aa.starts_with("ssaa2/") && aa.contains("lanczos"), "{aa}");
+}
