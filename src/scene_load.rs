@@ -197,68 +197,6 @@ pub fn unapplied_settings(scene: &Scene) -> Vec<String> {
     out
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn scene_samplers_fill_in_unless_the_flag_was_given() {
-        let mut s = scenes::builtin("plane", 64, 64).unwrap();
-        s.materials[0].sampler = SamplerSettings {
-            max_aniso: Some(4.0),
-            lod: Some(LodFormula::Exact),
-            lod_bias: Some(0.5),
-            mip_filter: Some(MipFilter::Lanczos),
-            filter: Some(FilterMode::Feline),
-            ..SamplerSettings::default()
-        };
-        assert_eq!(scene_filter(&s), Some(FilterMode::Feline));
-        let mut opts = RenderOptions::default();
-        apply_scene_sampler(&s, &mut opts, |_| false);
-        assert_eq!(opts.max_aniso, 4.0);
-        assert_eq!(opts.lod, texunit::LodFormula::Exact);
-        assert_eq!(opts.lod_bias, 0.5);
-        assert!(opts.mip_filter.is_some());
-        let mut opts = RenderOptions::default();
-        apply_scene_sampler(&s, &mut opts, |id| id == "lod_bias" || id == "max_aniso");
-        assert_eq!((opts.max_aniso, opts.lod_bias), (16.0, 0.0));
-        assert_eq!(opts.lod, texunit::LodFormula::Exact);
-        // Two materials that disagree: nothing is applied, and a warning says so.
-        let mut other = s.materials[0].clone();
-        other.sampler.max_aniso = Some(2.0);
-        s.materials.push(other);
-        let mut opts = RenderOptions::default();
-        apply_scene_sampler(&s, &mut opts, |_| false);
-        assert_eq!(opts.max_aniso, 16.0);
-        assert!(unapplied_settings(&s)
-            .iter()
-            .any(|w| w.contains("max_aniso")));
-    }
-
-    #[test]
-    fn kinds_by_extension() {
-        assert_eq!(scene_kind("a/b.toml"), SceneKind::Toml);
-        assert_eq!(scene_kind("B.TOML"), SceneKind::Toml);
-        assert_eq!(scene_kind("m.obj"), SceneKind::Obj);
-        assert_eq!(scene_kind("plane"), SceneKind::Builtin);
-    }
-
-    #[test]
-    fn builtins_keep_the_requested_size_and_report_nothing_unapplied() {
-        let s = load_scene(
-            "plane",
-            SizeOverride {
-                width: Some(320),
-                height: None,
-            },
-        )
-        .unwrap();
-        assert_eq!((s.width, s.height), (320, 1080));
-        assert!(unapplied_settings(&s).is_empty());
-        assert_eq!(scene_filter(&s), None);
-    }
-}
-
 /// The scene file's anti-aliasing settings, for every AA flag that was not typed
 /// (`given` says which were).
 #[must_use]
@@ -322,4 +260,66 @@ pub fn apply_scene_aa(
         ResolveArg::Lanczos => fill!(lanczos_a),
     }
     aa
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scene_samplers_fill_in_unless_the_flag_was_given() {
+        let mut s = scenes::builtin("plane", 64, 64).unwrap();
+        s.materials[0].sampler = SamplerSettings {
+            max_aniso: Some(4.0),
+            lod: Some(LodFormula::Exact),
+            lod_bias: Some(0.5),
+            mip_filter: Some(MipFilter::Lanczos),
+            filter: Some(FilterMode::Feline),
+            ..SamplerSettings::default()
+        };
+        assert_eq!(scene_filter(&s), Some(FilterMode::Feline));
+        let mut opts = RenderOptions::default();
+        apply_scene_sampler(&s, &mut opts, |_| false);
+        assert_eq!(opts.max_aniso, 4.0);
+        assert_eq!(opts.lod, texunit::LodFormula::Exact);
+        assert_eq!(opts.lod_bias, 0.5);
+        assert!(opts.mip_filter.is_some());
+        let mut opts = RenderOptions::default();
+        apply_scene_sampler(&s, &mut opts, |id| id == "lod_bias" || id == "max_aniso");
+        assert_eq!((opts.max_aniso, opts.lod_bias), (16.0, 0.0));
+        assert_eq!(opts.lod, texunit::LodFormula::Exact);
+        // Two materials that disagree: nothing is applied, and a warning says so.
+        let mut other = s.materials[0].clone();
+        other.sampler.max_aniso = Some(2.0);
+        s.materials.push(other);
+        let mut opts = RenderOptions::default();
+        apply_scene_sampler(&s, &mut opts, |_| false);
+        assert_eq!(opts.max_aniso, 16.0);
+        assert!(unapplied_settings(&s)
+            .iter()
+            .any(|w| w.contains("max_aniso")));
+    }
+
+    #[test]
+    fn kinds_by_extension() {
+        assert_eq!(scene_kind("a/b.toml"), SceneKind::Toml);
+        assert_eq!(scene_kind("B.TOML"), SceneKind::Toml);
+        assert_eq!(scene_kind("m.obj"), SceneKind::Obj);
+        assert_eq!(scene_kind("plane"), SceneKind::Builtin);
+    }
+
+    #[test]
+    fn builtins_keep_the_requested_size_and_report_nothing_unapplied() {
+        let s = load_scene(
+            "plane",
+            SizeOverride {
+                width: Some(320),
+                height: None,
+            },
+        )
+        .unwrap();
+        assert_eq!((s.width, s.height), (320, 1080));
+        assert!(unapplied_settings(&s).is_empty());
+        assert_eq!(scene_filter(&s), None);
+    }
 }
