@@ -374,9 +374,10 @@ fn render(a: &RenderArgs, m: &ArgMatches) -> Result<()> {
     }
     opts.heatmap = a.heatmap;
     progress.stage("rendering");
-    // Anti-aliased renders can take long: a per-tile progress bar replaces the spinner.
+    // A render that takes more than a second shows a per-tile progress bar in place of
+    // the spinner (on a terminal only; see `tile_progress`).
     let tiles = opts.aa.tiles(scene.width, scene.height);
-    let show_tiles = opts.aa.mode != rasterizer::aa::AaMode::Off && !a.quiet && !a.json;
+    let show_tiles = !a.quiet && !a.json && std::io::IsTerminal::is_terminal(&std::io::stderr());
     let render = || {
         pool.install(|| {
             texrast::tile_progress::with_progress(tiles, show_tiles, |p| {
