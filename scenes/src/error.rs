@@ -14,7 +14,7 @@ pub enum SceneError {
         known: Vec<String>,
     },
     /// A file could not be read.
-    #[error("cannot read {}: {source}", .path.display())]
+    #[error("cannot read {}", .path.display())]
     Io {
         /// The file.
         path: PathBuf,
