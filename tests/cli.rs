@@ -205,6 +205,9 @@ fn bad_flags_and_outputs() {
     assert_bad_input(&d, "plane", &["--width", "0"], &["--width", "'0'"]);
     assert_bad_input(&d, "plane", &["--width", "100000"], &["--width", "100000"]);
     assert_bad_input(&d, "plane", &["--filter", "sharp"], &["--filter", "sharp"]);
+    assert_bad_input(&d, "plane", &["--ssaa", "0"], &["supersampling factor 0"]);
+    assert_bad_input(&d, "plane", &["--max-aniso", "0"], &["--max-aniso", "'0'"]);
+    assert_bad_input(&d, "plane", &["--cache", "16K,48,4"], &["--cache", "48"]);
     assert_bad_input(&d, "nonesuch", &[], &["nonesuch", "plane", "zoneplate"]);
     // An output path in a folder that does not exist: checked before rendering.
     let out = d.path("no/such/dir/x.png");
