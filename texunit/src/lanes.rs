@@ -33,7 +33,15 @@ fn to_u32(v: Vec4) -> [u32; 4] {
 #[inline(always)]
 #[must_use]
 pub fn for_live_lanes(mask: u8, mut f: impl FnMut(usize) -> Vec4) -> [Vec4; 4] {
-    core::array::from_fn(|i| if mask >> i & 1 == 1 { f(i) } else { Vec4::ZERO })
+    // A plain loop rather than `core::array::from_fn`, whose per-element closure
+    // wrapper LLVM does not always inline (it showed up as a call per lane).
+    let mut out = [Vec4::ZERO; 4];
+    for (i, o) in out.iter_mut().enumerate() {
+        if mask >> i & 1 == 1 {
+            *o = f(i);
+        }
+    }
+    out
 }
 
 /// `floor(u)` per lane with NaN replaced by `0`.

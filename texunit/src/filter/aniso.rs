@@ -7,7 +7,7 @@
 use glam::{DVec4, Vec2, Vec4};
 
 use crate::counters::Counters;
-use crate::filter::mipmap::{sample_levels4, MipmapKernel};
+use crate::filter::mipmap::{LevelTaps, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
 use crate::lod::{anisotropy, final_lod, select_levels};
 use crate::sampler::{Pipeline, Sampler};
@@ -47,22 +47,15 @@ impl QuadKernel for AnisoKernel {
         );
         let n = a.probes;
         c.probes(u64::from(mask.count_ones()) * u64::from(n));
+        let levels = LevelTaps::new(tex, sampler, choice);
         if n == 1 {
-            return sample_levels4(tex, sampler, s, t, choice, mask, c);
+            return levels.sample4(sampler, s, t, mask, c);
         }
         let axis = to_normalized(tex, sampler, a.axis);
         let mut acc = [DVec4::ZERO; 4];
         for i in 1..=n {
             let off = i as f32 / (n + 1) as f32 - 0.5;
-            let r = sample_levels4(
-                tex,
-                sampler,
-                s + off * axis.x,
-                t + off * axis.y,
-                choice,
-                mask,
-                c,
-            );
+            let r = levels.sample4(sampler, s + off * axis.x, t + off * axis.y, mask, c);
             for (a, r) in acc.iter_mut().zip(r) {
                 *a += r.as_dvec4();
             }

@@ -105,7 +105,7 @@ impl Kernel for BilinearKernel {
 /// four lanes along one axis: `i0 = floor(u - 0.5)`, `alpha = frac(u - 0.5)` truncated
 /// to `bits`, computed exactly as [`linear_taps`] does (the half-texel offset is
 /// applied in units of `2^-(bits+1)`, so `u - 0.5` is never rounded).
-#[inline]
+#[inline(always)]
 pub(crate) fn taps4(axis: Axis, wrap: Wrap, st: Vec4, bits: u32) -> ([u32; 4], [u32; 4], [f32; 4]) {
     let unit = (1u32 << (bits + 1)) as f32;
     let fixed = floor4(st * axis.size_f32() * unit) - Vec4::splat((1u32 << bits) as f32);

@@ -18,7 +18,7 @@ use glam::{DVec4, Vec4};
 
 use crate::counters::Counters;
 use crate::filter::aniso::to_normalized;
-use crate::filter::mipmap::{sample_levels4, MipmapKernel};
+use crate::filter::mipmap::{LevelTaps, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
 use crate::lod::{final_lod, select_levels, Jacobian};
 use crate::sampler::{Pipeline, Sampler};
@@ -98,8 +98,9 @@ impl QuadKernel for FelineKernel {
         );
         let n = plan.probes;
         c.probes(u64::from(mask.count_ones()) * u64::from(n));
+        let levels = LevelTaps::new(tex, sampler, choice);
         if n == 1 {
-            return sample_levels4(tex, sampler, s, t, choice, mask, c);
+            return levels.sample4(sampler, s, t, mask, c);
         }
         let dir = to_normalized(tex, sampler, j.ellipse().dir);
         let mut weights = [0.0f64; MAX_PROBES];
@@ -113,7 +114,7 @@ impl QuadKernel for FelineKernel {
         let mut acc = [DVec4::ZERO; 4];
         for (k, &w) in weights.iter().enumerate().take(n as usize) {
             let d = (k as f32 - (n - 1) as f32 * 0.5) * plan.spacing;
-            let r = sample_levels4(tex, sampler, s + d * dir.x, t + d * dir.y, choice, mask, c);
+            let r = levels.sample4(sampler, s + d * dir.x, t + d * dir.y, mask, c);
             for (a, r) in acc.iter_mut().zip(r) {
                 *a += r.as_dvec4() * w;
             }

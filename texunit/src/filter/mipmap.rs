@@ -5,7 +5,7 @@
 use glam::Vec4;
 
 use crate::counters::Counters;
-use crate::filter::texel4::{linear4, nearest4};
+use crate::filter::texel4::{linear4v, nearest4v, LevelView, TapParams};
 use crate::filter::{Footprint, QuadKernel};
 use crate::lanes::for_live_lanes;
 use crate::lod::{final_lod, select_levels, LevelChoice};
@@ -16,21 +16,72 @@ use crate::texture::Texture;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct MipmapKernel;
 
-/// One nearest or bilinear tap of four lanes on level `li`.
-#[inline]
-fn tap4<C: Counters>(
-    tex: &Texture,
-    li: u32,
+/// The level(s) of one [`LevelChoice`] prepared once per quad: every probe of the quad
+/// (all at the same level pair) reuses the level views, the filter and the blend
+/// weight.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LevelTaps<'a> {
     filter: Filter,
-    sampler: &Sampler,
-    (s, t, mask): (Vec4, Vec4, u8),
-    c: &mut C,
-) -> [Vec4; 4] {
-    c.taps(u64::from(mask.count_ones()));
-    let lvl = tex.level(li);
-    match filter {
-        Filter::Nearest => nearest4(lvl, li, sampler, s, t, mask, c),
-        Filter::Linear => linear4(lvl, li, sampler, s, t, mask, c),
+    params: TapParams,
+    lo: LevelView<'a>,
+    /// The second level and the weight `weight / 2^bits` of it, when two blend.
+    hi: Option<(LevelView<'a>, f32)>,
+}
+
+impl<'a> LevelTaps<'a> {
+    /// The mag filter when magnified, else the min filter, on the level(s) of `choice`.
+    #[inline]
+    pub(crate) fn new(tex: &'a Texture, sampler: &Sampler, choice: LevelChoice) -> Self {
+        let filter = if choice.magnified {
+            sampler.mag_filter
+        } else {
+            sampler.min_filter
+        };
+        let hi = choice.blends().then(|| {
+            let w = choice.weight as f32 / (1u32 << choice.bits) as f32;
+            (LevelView::new(tex, choice.hi), w)
+        });
+        Self {
+            filter,
+            params: TapParams::new(sampler),
+            lo: LevelView::new(tex, choice.lo),
+            hi,
+        }
+    }
+
+    /// One nearest or bilinear tap of four lanes on level `v`.
+    #[inline(always)]
+    fn tap<C: Counters>(
+        &self,
+        v: &LevelView<'_>,
+        sampler: &Sampler,
+        lanes: (Vec4, Vec4, u8),
+        c: &mut C,
+    ) -> [Vec4; 4] {
+        c.taps(u64::from(lanes.2.count_ones()));
+        match self.filter {
+            Filter::Nearest => nearest4v(v, &self.params, sampler, lanes, c),
+            Filter::Linear => linear4v(v, &self.params, sampler, lanes, c),
+        }
+    }
+
+    /// Samples the level(s) at `(s, t)` and blends two levels in lerp form (a constant
+    /// stays exact).
+    #[inline]
+    pub(crate) fn sample4<C: Counters>(
+        &self,
+        sampler: &Sampler,
+        s: Vec4,
+        t: Vec4,
+        mask: u8,
+        c: &mut C,
+    ) -> [Vec4; 4] {
+        let a = self.tap(&self.lo, sampler, (s, t, mask), c);
+        let Some((hi, w)) = &self.hi else {
+            return a;
+        };
+        let b = self.tap(hi, sampler, (s, t, mask), c);
+        for_live_lanes(mask, |i| a[i] + (b[i] - a[i]) * *w)
     }
 }
 
@@ -46,18 +97,7 @@ pub(crate) fn sample_levels4<C: Counters>(
     mask: u8,
     c: &mut C,
 ) -> [Vec4; 4] {
-    let filter = if choice.magnified {
-        sampler.mag_filter
-    } else {
-        sampler.min_filter
-    };
-    let a = tap4(tex, choice.lo, filter, sampler, (s, t, mask), c);
-    if !choice.blends() {
-        return a;
-    }
-    let b = tap4(tex, choice.hi, filter, sampler, (s, t, mask), c);
-    let w = choice.weight as f32 / (1u32 << choice.bits) as f32;
-    for_live_lanes(mask, |i| a[i] + (b[i] - a[i]) * w)
+    LevelTaps::new(tex, sampler, choice).sample4(sampler, s, t, mask, c)
 }
 
 /// `lambda` of an isotropic lookup: `log2(rho)` (or the explicit LOD), biased, clamped.

@@ -9,7 +9,7 @@
 
 use glam::Vec4;
 
-use crate::address::BORDER;
+use crate::address::{Axis, BORDER};
 use crate::counters::Counters;
 use crate::filter::bilinear::taps4;
 use crate::format::Format;
@@ -25,6 +25,80 @@ use crate::unorm::{texel_to_vec4_raw, UNORM8_SCALE};
 #[must_use]
 pub(crate) fn fast_path(tex: &Texture, sampler: &Sampler) -> bool {
     tex.format() == Format::Rgba8Unorm && !sampler.uses_border()
+}
+
+/// One level prepared for four-lane taps: the level lookup, its axes and the format
+/// branch are resolved once per quad (and shared by every probe of the quad), not per
+/// texel.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LevelView<'a> {
+    /// The level.
+    pub(crate) lvl: &'a Level,
+    /// Its index (for the counters).
+    pub(crate) li: u32,
+    /// The `s` axis.
+    pub(crate) ax: Axis,
+    /// The `t` axis.
+    pub(crate) ay: Axis,
+    /// The texels of a UNORM8 level, one `[u8; 4]` per texel, row-major (`None` for
+    /// the other formats).
+    pub(crate) unorm: Option<&'a [[u8; 4]]>,
+}
+
+impl<'a> LevelView<'a> {
+    /// Level `li` of `tex` (built on first use).
+    #[inline]
+    pub(crate) fn new(tex: &'a Texture, li: u32) -> Self {
+        Self::of(tex.level(li), li)
+    }
+
+    /// `lvl`, counted as level `li`.
+    #[inline]
+    pub(crate) fn of(lvl: &'a Level, li: u32) -> Self {
+        let unorm = match (lvl.texels(), lvl.format()) {
+            (Texels::Bytes(b), Format::Rgba8Unorm) => Some(b.as_chunks::<4>().0),
+            _ => None,
+        };
+        Self {
+            lvl,
+            li,
+            ax: lvl.axis_s(),
+            ay: lvl.axis_t(),
+            unorm,
+        }
+    }
+
+    /// Raw UNORM8 texel `(x, y)` (both in range) as `0..=255` values.
+    #[inline(always)]
+    fn raw(texels: &[[u8; 4]], w: usize, x: u32, y: u32) -> Vec4 {
+        texel_to_vec4_raw(texels[y as usize * w + x as usize])
+    }
+}
+
+/// The sampler constants of the tap arithmetic, derived once per quad.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct TapParams {
+    /// Sub-texel bits of the linear weights.
+    bits: u32,
+    /// `2^bits`.
+    one: f32,
+    /// The border colour, linear.
+    border: Vec4,
+    /// Whether a wrap mode can address the border (else no index is [`BORDER`]).
+    uses_border: bool,
+}
+
+impl TapParams {
+    #[inline]
+    pub(crate) fn new(sampler: &Sampler) -> Self {
+        let bits = u32::from(sampler.effective_sub_texel_bits());
+        Self {
+            bits,
+            one: (1u32 << bits) as f32,
+            border: Vec4::from(sampler.border.rgba()),
+            uses_border: sampler.uses_border(),
+        }
+    }
 }
 
 /// Texel `(x, y)` of `lvl` (level index `li`) as linear RGBA, or the border colour when
@@ -58,11 +132,37 @@ pub(crate) fn nearest4<C: Counters>(
     mask: u8,
     c: &mut C,
 ) -> [Vec4; 4] {
-    let (ax, ay) = (lvl.axis_s(), lvl.axis_t());
+    nearest4v(
+        &LevelView::of(lvl, li),
+        &TapParams::new(sampler),
+        sampler,
+        (s, t, mask),
+        c,
+    )
+}
+
+/// [`nearest4`] on a prepared level.
+#[inline]
+pub(crate) fn nearest4v<C: Counters>(
+    v: &LevelView<'_>,
+    p: &TapParams,
+    sampler: &Sampler,
+    (s, t, mask): (Vec4, Vec4, u8),
+    c: &mut C,
+) -> [Vec4; 4] {
+    let (ax, ay, li) = (v.ax, v.ay, v.li);
     let x = wrap4(ax, sampler.wrap_s, floor4(s * ax.size_f32()));
     let y = wrap4(ay, sampler.wrap_t, floor4(t * ay.size_f32()));
-    let border = Vec4::from(sampler.border.rgba());
-    for_live_lanes(mask, |i| fetch_linear(lvl, li, x[i], y[i], border, c))
+    match v.unorm {
+        Some(texels) if !p.uses_border => {
+            let w = ax.size() as usize;
+            for_live_lanes(mask, |i| {
+                c.texel(li, x[i], y[i]);
+                LevelView::raw(texels, w, x[i], y[i]) / UNORM8_SCALE
+            })
+        }
+        _ => for_live_lanes(mask, |i| fetch_linear(v.lvl, li, x[i], y[i], p.border, c)),
+    }
 }
 
 /// Bilinear taps of four lanes at normalized `(s, t)` on level `lvl` (index `li`).
@@ -76,26 +176,72 @@ pub(crate) fn linear4<C: Counters>(
     mask: u8,
     c: &mut C,
 ) -> [Vec4; 4] {
-    let bits = u32::from(sampler.effective_sub_texel_bits());
-    let (ax, ay) = (lvl.axis_s(), lvl.axis_t());
-    let (x0, x1, a) = taps4(ax, sampler.wrap_s, s, bits);
-    let (y0, y1, b) = taps4(ay, sampler.wrap_t, t, bits);
-    let border = Vec4::from(sampler.border.rgba());
-    let one = (1u32 << bits) as f32;
-    match (lvl.texels(), lvl.format()) {
-        (Texels::Bytes(bytes), Format::Rgba8Unorm) => {
-            let w = ax.size();
-            let raw_border = border * UNORM8_SCALE;
+    linear4v(
+        &LevelView::of(lvl, li),
+        &TapParams::new(sampler),
+        sampler,
+        (s, t, mask),
+        c,
+    )
+}
+
+/// [`linear4`] on a prepared level.
+///
+/// UNORM8: the integer weights `(2^bits - alpha) alpha` etc. and the raw bytes give
+/// products and partial sums that are integers below `2^24`, exact in `f32` in any
+/// order (fused or not), so the one final division rounds the exact weighted sum: the
+/// same value as the level-0 kernel's `row0 b0 + row1 b1`.
+#[inline]
+pub(crate) fn linear4v<C: Counters>(
+    v: &LevelView<'_>,
+    p: &TapParams,
+    sampler: &Sampler,
+    (s, t, mask): (Vec4, Vec4, u8),
+    c: &mut C,
+) -> [Vec4; 4] {
+    let (ax, ay, li) = (v.ax, v.ay, v.li);
+    let (x0, x1, a) = taps4(ax, sampler.wrap_s, s, p.bits);
+    let (y0, y1, b) = taps4(ay, sampler.wrap_t, t, p.bits);
+    let one = p.one;
+    let scale = UNORM8_SCALE * one * one;
+    match v.unorm {
+        Some(texels) if !p.uses_border => {
+            let w = ax.size() as usize;
+            for_live_lanes(mask, |i| {
+                let (a1, b1) = (a[i], b[i]);
+                let (a0, b0) = (one - a1, one - b1);
+                // Counted in the order of the reference blend below.
+                c.texel(li, x0[i], y0[i]);
+                c.texel(li, x1[i], y0[i]);
+                c.texel(li, x0[i], y1[i]);
+                c.texel(li, x1[i], y1[i]);
+                let t00 = LevelView::raw(texels, w, x0[i], y0[i]);
+                let t10 = LevelView::raw(texels, w, x1[i], y0[i]);
+                let t01 = LevelView::raw(texels, w, x0[i], y1[i]);
+                let t11 = LevelView::raw(texels, w, x1[i], y1[i]);
+                // Exact integers: t00 a0 b0 + t10 a1 b0 + t01 a0 b1 + t11 a1 b1.
+                let sum = t11.mul_add(
+                    Vec4::splat(a1 * b1),
+                    t01.mul_add(
+                        Vec4::splat(a0 * b1),
+                        t10.mul_add(Vec4::splat(a1 * b0), t00 * (a0 * b0)),
+                    ),
+                );
+                sum / scale
+            })
+        }
+        Some(texels) => {
+            let w = ax.size() as usize;
+            let raw_border = p.border * UNORM8_SCALE;
             let mut fetch = |x: u32, y: u32| {
                 if x == BORDER || y == BORDER {
                     c.border(1);
                     raw_border
                 } else {
                     c.texel(li, x, y);
-                    texel_to_vec4_raw(Level::fetch_bytes(bytes, w, x, y))
+                    LevelView::raw(texels, w, x, y)
                 }
             };
-            let scale = UNORM8_SCALE * one * one;
             for_live_lanes(mask, |i| {
                 let (a1, b1) = (a[i], b[i]);
                 let (a0, b0) = (one - a1, one - b1);
@@ -104,7 +250,8 @@ pub(crate) fn linear4<C: Counters>(
                 (row0 * b0 + row1 * b1) / scale
             })
         }
-        _ => {
+        None => {
+            let (lvl, border) = (v.lvl, p.border);
             let inv = 1.0 / one;
             for_live_lanes(mask, |i| {
                 let (fa, fb) = (a[i] * inv, b[i] * inv);
