@@ -45,11 +45,25 @@ pub fn for_live_lanes(mask: u8, mut f: impl FnMut(usize) -> Vec4) -> [Vec4; 4] {
 }
 
 /// `floor(u)` per lane with NaN replaced by `0`.
+///
+/// A zero result keeps the sign of the input where SSE4.1 is available (`-0.0` gives
+/// `-0.0`); only as a texel coordinate, where both zeros address the same texel.
 #[inline]
 #[must_use]
 pub fn floor4(u: Vec4) -> Vec4 {
-    let f = u.floor();
+    let f = floor_fast(u);
     Vec4::select(f.is_nan_mask(), Vec4::ZERO, f)
+}
+
+/// `floor` per lane, element by element with `f32::floor`: with SSE4.1 enabled at
+/// compile time (the x86-64-v3 build of `.cargo/config.toml`) LLVM turns this into
+/// one `roundps`, where glam's `Vec4::floor` emulates it with a dozen SSE2
+/// instructions. Both are exact for every input (NaN stays NaN, infinities stay
+/// infinite); they differ only in the sign of zero: for `-0.0` glam returns `+0.0`.
+#[inline(always)]
+#[must_use]
+pub(crate) fn floor_fast(u: Vec4) -> Vec4 {
+    Vec4::new(u.x.floor(), u.y.floor(), u.z.floor(), u.w.floor())
 }
 
 /// Wraps integer-valued texel coordinates `f` (one per lane) with `mode` on `axis`.
@@ -63,7 +77,7 @@ pub fn wrap4(axis: Axis, mode: Wrap, f: Vec4) -> [u32; 4] {
     match mode {
         Wrap::Repeat if axis.is_pot() => {
             // f·(1/size) is exact for a power-of-two size.
-            let r = f - (f * Vec4::splat(1.0 / axis.size_f32())).floor() * size;
+            let r = f - floor_fast(f * Vec4::splat(1.0 / axis.size_f32())) * size;
             to_u32(r).map(|i| i & last)
         }
         Wrap::Repeat if f.abs().max_element() >= 16_777_216.0 => {
@@ -72,7 +86,7 @@ pub fn wrap4(axis: Axis, mode: Wrap, f: Vec4) -> [u32; 4] {
                 .map(|x| crate::address::repeat(x as i64, axis.size()))
         }
         Wrap::Repeat => {
-            let mut r = f - (f / size).floor() * size;
+            let mut r = f - floor_fast(f / size) * size;
             // The quotient may round across an integer: fix the remainder once.
             r = Vec4::select(r.cmplt(Vec4::ZERO), r + size, r);
             r = Vec4::select(r.cmpge(size), r - size, r);

@@ -9,6 +9,7 @@ use glam::{DVec4, Vec2, Vec4};
 use crate::counters::Counters;
 use crate::filter::mipmap::{LevelTaps, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
+use crate::lanes::for_live_lanes;
 use crate::lod::{anisotropy, final_lod, select_levels};
 use crate::sampler::{Pipeline, Sampler};
 use crate::texture::Texture;
@@ -52,15 +53,19 @@ impl QuadKernel for AnisoKernel {
             return levels.sample4(sampler, s, t, mask, c);
         }
         let axis = to_normalized(tex, sampler, a.axis);
+        // Channel-major: acc[k] holds channel k of the four lanes.
         let mut acc = [DVec4::ZERO; 4];
         for i in 1..=n {
             let off = i as f32 / (n + 1) as f32 - 0.5;
-            let r = levels.sample4(sampler, s + off * axis.x, t + off * axis.y, mask, c);
-            for (a, r) in acc.iter_mut().zip(r) {
+            let r = levels.sample_soa(sampler, s + off * axis.x, t + off * axis.y, mask, c);
+            for (a, r) in acc.iter_mut().zip(r.ch) {
                 *a += r.as_dvec4();
             }
         }
         // A sum of N equal f32 values is exact in f64, so a constant stays exact.
-        acc.map(|a| (a / f64::from(n)).as_vec4())
+        let n = f64::from(n);
+        for_live_lanes(mask, |i| {
+            (DVec4::new(acc[0][i], acc[1][i], acc[2][i], acc[3][i]) / n).as_vec4()
+        })
     }
 }

@@ -8,7 +8,7 @@ use crate::counters::Counters;
 use crate::filter::taps::linear_taps;
 use crate::filter::texel4::{fast_path, linear4};
 use crate::filter::Kernel;
-use crate::lanes::{floor4, for_live_lanes, wrap4};
+use crate::lanes::{floor4, floor_fast, for_live_lanes, wrap4};
 use crate::level::Level;
 use crate::sampler::{clamp_sub_texel_bits, Filter, Sampler, Wrap};
 use crate::texture::Texture;
@@ -109,8 +109,8 @@ impl Kernel for BilinearKernel {
 pub(crate) fn taps4(axis: Axis, wrap: Wrap, st: Vec4, bits: u32) -> ([u32; 4], [u32; 4], [f32; 4]) {
     let unit = (1u32 << (bits + 1)) as f32;
     let fixed = floor4(st * axis.size_f32() * unit) - Vec4::splat((1u32 << bits) as f32);
-    let i0 = (fixed * (1.0 / unit)).floor();
-    let alpha = ((fixed - i0 * unit) * 0.5).floor();
+    let i0 = floor_fast(fixed * (1.0 / unit));
+    let alpha = floor_fast((fixed - i0 * unit) * 0.5);
     (
         wrap4(axis, wrap, i0),
         wrap4(axis, wrap, i0 + Vec4::ONE),

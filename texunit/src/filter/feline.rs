@@ -20,6 +20,7 @@ use crate::counters::Counters;
 use crate::filter::aniso::to_normalized;
 use crate::filter::mipmap::{LevelTaps, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
+use crate::lanes::for_live_lanes;
 use crate::lod::{final_lod, select_levels, Jacobian};
 use crate::sampler::{Pipeline, Sampler};
 use crate::texture::Texture;
@@ -111,16 +112,19 @@ impl QuadKernel for FelineKernel {
             *w = (-2.0 * d * d * inv_a2).exp();
             total += *w;
         }
+        // Channel-major: acc[k] holds channel k of the four lanes.
         let mut acc = [DVec4::ZERO; 4];
         for (k, &w) in weights.iter().enumerate().take(n as usize) {
             let d = (k as f32 - (n - 1) as f32 * 0.5) * plan.spacing;
-            let r = levels.sample4(sampler, s + d * dir.x, t + d * dir.y, mask, c);
-            for (a, r) in acc.iter_mut().zip(r) {
+            let r = levels.sample_soa(sampler, s + d * dir.x, t + d * dir.y, mask, c);
+            for (a, r) in acc.iter_mut().zip(r.ch) {
                 *a += r.as_dvec4() * w;
             }
         }
         // Accumulated in f64: for a constant the quotient rounds back to it exactly.
-        acc.map(|a| (a / total).as_vec4())
+        for_live_lanes(mask, |i| {
+            (DVec4::new(acc[0][i], acc[1][i], acc[2][i], acc[3][i]) / total).as_vec4()
+        })
     }
 }
 

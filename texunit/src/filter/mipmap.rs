@@ -5,9 +5,8 @@
 use glam::Vec4;
 
 use crate::counters::Counters;
-use crate::filter::texel4::{linear4v, nearest4v, LevelView, TapParams};
+use crate::filter::texel4::{linear4_soa, nearest4_soa, LevelView, Soa4, TapParams};
 use crate::filter::{Footprint, QuadKernel};
-use crate::lanes::for_live_lanes;
 use crate::lod::{final_lod, select_levels, LevelChoice};
 use crate::sampler::{Filter, Pipeline, Sampler};
 use crate::texture::Texture;
@@ -57,16 +56,34 @@ impl<'a> LevelTaps<'a> {
         sampler: &Sampler,
         lanes: (Vec4, Vec4, u8),
         c: &mut C,
-    ) -> [Vec4; 4] {
+    ) -> Soa4 {
         c.taps(u64::from(lanes.2.count_ones()));
         match self.filter {
-            Filter::Nearest => nearest4v(v, &self.params, sampler, lanes, c),
-            Filter::Linear => linear4v(v, &self.params, sampler, lanes, c),
+            Filter::Nearest => nearest4_soa(v, &self.params, sampler, lanes, c),
+            Filter::Linear => linear4_soa(v, &self.params, sampler, lanes, c),
         }
     }
 
     /// Samples the level(s) at `(s, t)` and blends two levels in lerp form (a constant
-    /// stays exact).
+    /// stays exact), channel-major; dead lanes unspecified.
+    #[inline]
+    pub(crate) fn sample_soa<C: Counters>(
+        &self,
+        sampler: &Sampler,
+        s: Vec4,
+        t: Vec4,
+        mask: u8,
+        c: &mut C,
+    ) -> Soa4 {
+        let a = self.tap(&self.lo, sampler, (s, t, mask), c);
+        let Some((hi, w)) = &self.hi else {
+            return a;
+        };
+        let b = self.tap(hi, sampler, (s, t, mask), c);
+        Soa4::lerp(a, b, *w)
+    }
+
+    /// [`LevelTaps::sample_soa`] per lane, dead lanes zero.
     #[inline]
     pub(crate) fn sample4<C: Counters>(
         &self,
@@ -76,12 +93,7 @@ impl<'a> LevelTaps<'a> {
         mask: u8,
         c: &mut C,
     ) -> [Vec4; 4] {
-        let a = self.tap(&self.lo, sampler, (s, t, mask), c);
-        let Some((hi, w)) = &self.hi else {
-            return a;
-        };
-        let b = self.tap(hi, sampler, (s, t, mask), c);
-        for_live_lanes(mask, |i| a[i] + (b[i] - a[i]) * *w)
+        self.sample_soa(sampler, s, t, mask, c).to_lanes(mask)
     }
 }
 

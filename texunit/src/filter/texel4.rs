@@ -7,7 +7,7 @@
 //! sRGB and float levels blend decoded linear values in lerp form
 //! (`a + alpha (b - a)`), which returns a constant exactly.
 
-use glam::Vec4;
+use glam::{IVec4, Mat4, Vec4};
 
 use crate::address::{Axis, BORDER};
 use crate::counters::Counters;
@@ -101,6 +101,65 @@ impl TapParams {
     }
 }
 
+/// The colours of a quad's four lanes in channel-major order: `ch[k]` holds channel
+/// `k` (R, G, B, A) of lanes `0..4`. The vector arithmetic of the taps and blends is
+/// element-wise, so computing it per channel across lanes gives exactly the values
+/// the per-lane form gives. Dead lanes hold unspecified finite values until
+/// [`Soa4::to_lanes`] zeroes them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Soa4 {
+    pub(crate) ch: [Vec4; 4],
+}
+
+impl Soa4 {
+    /// From per-lane colours (a transpose).
+    #[inline(always)]
+    pub(crate) fn from_lanes(l: [Vec4; 4]) -> Self {
+        let t = Mat4::from_cols(l[0], l[1], l[2], l[3]).transpose();
+        Self {
+            ch: [t.x_axis, t.y_axis, t.z_axis, t.w_axis],
+        }
+    }
+
+    /// Per-lane colours, zero for the lanes outside `mask`.
+    #[inline(always)]
+    pub(crate) fn to_lanes(self, mask: u8) -> [Vec4; 4] {
+        let l = Self::from_lanes(self.ch).ch;
+        for_live_lanes(mask, |i| l[i])
+    }
+
+    /// `a + (b - a) w` per element (lerp form: a constant stays exact).
+    #[inline(always)]
+    pub(crate) fn lerp(a: Self, b: Self, w: f32) -> Self {
+        let mut ch = a.ch;
+        for (c, b) in ch.iter_mut().zip(b.ch) {
+            *c = *c + (b - *c) * w;
+        }
+        Self { ch }
+    }
+}
+
+/// The UNORM8 texels `(x[i], y[i])` of the four lanes (all in range), as `u32`s.
+#[inline(always)]
+fn gather4(texels: &[[u8; 4]], w: u32, x: [u32; 4], y: [u32; 4]) -> [u32; 4] {
+    let at = |i: usize| u32::from_le_bytes(texels[y[i] as usize * w as usize + x[i] as usize]);
+    [at(0), at(1), at(2), at(3)]
+}
+
+/// Four packed RGBA8 texels as channel-major raw values (`0..=255`).
+#[inline(always)]
+fn channels4(t: [u32; 4]) -> [Vec4; 4] {
+    let v = IVec4::from_array(t.map(|x| x as i32));
+    let m = IVec4::splat(0xff);
+    let (v8, v16, v24): (IVec4, IVec4, IVec4) = (v >> 8i32, v >> 16i32, v >> 24i32);
+    [
+        (v & m).as_vec4(),
+        (v8 & m).as_vec4(),
+        (v16 & m).as_vec4(),
+        (v24 & m).as_vec4(),
+    ]
+}
+
 /// Texel `(x, y)` of `lvl` (level index `li`) as linear RGBA, or the border colour when
 /// either index is [`BORDER`]; counted.
 #[inline]
@@ -147,21 +206,40 @@ pub(crate) fn nearest4v<C: Counters>(
     v: &LevelView<'_>,
     p: &TapParams,
     sampler: &Sampler,
-    (s, t, mask): (Vec4, Vec4, u8),
+    lanes: (Vec4, Vec4, u8),
     c: &mut C,
 ) -> [Vec4; 4] {
+    nearest4_soa(v, p, sampler, lanes, c).to_lanes(lanes.2)
+}
+
+/// [`nearest4`] on a prepared level, channel-major (dead lanes unspecified).
+#[inline]
+pub(crate) fn nearest4_soa<C: Counters>(
+    v: &LevelView<'_>,
+    p: &TapParams,
+    sampler: &Sampler,
+    (s, t, mask): (Vec4, Vec4, u8),
+    c: &mut C,
+) -> Soa4 {
     let (ax, ay, li) = (v.ax, v.ay, v.li);
     let x = wrap4(ax, sampler.wrap_s, floor4(s * ax.size_f32()));
     let y = wrap4(ay, sampler.wrap_t, floor4(t * ay.size_f32()));
     match v.unorm {
         Some(texels) if !p.uses_border => {
-            let w = ax.size() as usize;
-            for_live_lanes(mask, |i| {
-                c.texel(li, x[i], y[i]);
-                LevelView::raw(texels, w, x[i], y[i]) / UNORM8_SCALE
-            })
+            for i in 0..4 {
+                if mask >> i & 1 == 1 {
+                    c.texel(li, x[i], y[i]);
+                }
+            }
+            // Dead lanes are read too (their wrapped indices are in range), not counted.
+            let t = channels4(gather4(texels, ax.size(), x, y));
+            Soa4 {
+                ch: t.map(|t| t / UNORM8_SCALE),
+            }
         }
-        _ => for_live_lanes(mask, |i| fetch_linear(v.lvl, li, x[i], y[i], p.border, c)),
+        _ => Soa4::from_lanes(for_live_lanes(mask, |i| {
+            fetch_linear(v.lvl, li, x[i], y[i], p.border, c)
+        })),
     }
 }
 
@@ -186,50 +264,64 @@ pub(crate) fn linear4<C: Counters>(
 }
 
 /// [`linear4`] on a prepared level.
+#[inline]
+pub(crate) fn linear4v<C: Counters>(
+    v: &LevelView<'_>,
+    p: &TapParams,
+    sampler: &Sampler,
+    lanes: (Vec4, Vec4, u8),
+    c: &mut C,
+) -> [Vec4; 4] {
+    linear4_soa(v, p, sampler, lanes, c).to_lanes(lanes.2)
+}
+
+/// [`linear4`] on a prepared level, channel-major (dead lanes unspecified).
 ///
 /// UNORM8: the integer weights `(2^bits - alpha) alpha` etc. and the raw bytes give
 /// products and partial sums that are integers below `2^24`, exact in `f32` in any
 /// order (fused or not), so the one final division rounds the exact weighted sum: the
 /// same value as the level-0 kernel's `row0 b0 + row1 b1`.
 #[inline]
-pub(crate) fn linear4v<C: Counters>(
+pub(crate) fn linear4_soa<C: Counters>(
     v: &LevelView<'_>,
     p: &TapParams,
     sampler: &Sampler,
     (s, t, mask): (Vec4, Vec4, u8),
     c: &mut C,
-) -> [Vec4; 4] {
+) -> Soa4 {
     let (ax, ay, li) = (v.ax, v.ay, v.li);
     let (x0, x1, a) = taps4(ax, sampler.wrap_s, s, p.bits);
     let (y0, y1, b) = taps4(ay, sampler.wrap_t, t, p.bits);
     let one = p.one;
     let scale = UNORM8_SCALE * one * one;
-    match v.unorm {
-        Some(texels) if !p.uses_border => {
-            let w = ax.size() as usize;
-            for_live_lanes(mask, |i| {
-                let (a1, b1) = (a[i], b[i]);
-                let (a0, b0) = (one - a1, one - b1);
-                // Counted in the order of the reference blend below.
+    if let (Some(texels), false) = (v.unorm, p.uses_border) {
+        // Counted in the order of the per-lane reference blend.
+        for i in 0..4 {
+            if mask >> i & 1 == 1 {
                 c.texel(li, x0[i], y0[i]);
                 c.texel(li, x1[i], y0[i]);
                 c.texel(li, x0[i], y1[i]);
                 c.texel(li, x1[i], y1[i]);
-                let t00 = LevelView::raw(texels, w, x0[i], y0[i]);
-                let t10 = LevelView::raw(texels, w, x1[i], y0[i]);
-                let t01 = LevelView::raw(texels, w, x0[i], y1[i]);
-                let t11 = LevelView::raw(texels, w, x1[i], y1[i]);
-                // Exact integers: t00 a0 b0 + t10 a1 b0 + t01 a0 b1 + t11 a1 b1.
-                let sum = t11.mul_add(
-                    Vec4::splat(a1 * b1),
-                    t01.mul_add(
-                        Vec4::splat(a0 * b1),
-                        t10.mul_add(Vec4::splat(a1 * b0), t00 * (a0 * b0)),
-                    ),
-                );
-                sum / scale
-            })
+            }
         }
+        // Dead lanes are read too (their wrapped indices are in range), not counted.
+        let w = ax.size();
+        let t00 = channels4(gather4(texels, w, x0, y0));
+        let t10 = channels4(gather4(texels, w, x1, y0));
+        let t01 = channels4(gather4(texels, w, x0, y1));
+        let t11 = channels4(gather4(texels, w, x1, y1));
+        let (a1, b1) = (Vec4::from(a), Vec4::from(b));
+        let (a0, b0) = (one - a1, one - b1);
+        let (w00, w10, w01, w11) = (a0 * b0, a1 * b0, a0 * b1, a1 * b1);
+        let mut ch = [Vec4::ZERO; 4];
+        for (k, o) in ch.iter_mut().enumerate() {
+            // Exact integers: t00 a0 b0 + t10 a1 b0 + t01 a0 b1 + t11 a1 b1.
+            let sum = t11[k].mul_add(w11, t01[k].mul_add(w01, t10[k].mul_add(w10, t00[k] * w00)));
+            *o = sum / scale;
+        }
+        return Soa4 { ch };
+    }
+    Soa4::from_lanes(match v.unorm {
         Some(texels) => {
             let w = ax.size() as usize;
             let raw_border = p.border * UNORM8_SCALE;
@@ -264,7 +356,7 @@ pub(crate) fn linear4v<C: Counters>(
                 row0 + (row1 - row0) * fb
             })
         }
-    }
+    })
 }
 
 #[cfg(test)]
