@@ -67,8 +67,8 @@ impl Jacobian {
     pub fn scale_factors(&self, formula: LodFormula) -> (f32, f32) {
         match formula {
             LodFormula::Length => (
-                self.ux.hypot(self.vx).max(0.0),
-                self.uy.hypot(self.vy).max(0.0),
+                hypot(self.ux, self.vx).max(0.0),
+                hypot(self.uy, self.vy).max(0.0),
             ),
             LodFormula::MaxAbs => (
                 self.ux.abs().max(self.vx.abs()),
@@ -120,6 +120,22 @@ impl Jacobian {
             minor: (minor as f32).min(major as f32),
             dir,
         }
+    }
+}
+
+/// `x.hypot(y)` without the libm call for finite inputs: the squares are exact in
+/// `f64`, summed and rooted there and rounded once to `f32`, which is how glibc (2.35
+/// and later, the `hypotf@@GLIBC_2.35` symbol) computes `hypotf`; so on glibc this is
+/// bit-identical to [`f32::hypot`] (tested), and within an ulp of the correctly
+/// rounded value anywhere. Infinities and NaN go to [`f32::hypot`].
+#[inline]
+#[must_use]
+pub(crate) fn hypot(x: f32, y: f32) -> f32 {
+    if x.is_finite() && y.is_finite() {
+        let (x, y) = (f64::from(x), f64::from(y));
+        (x * x + y * y).sqrt() as f32
+    } else {
+        x.hypot(y)
     }
 }
 
@@ -282,6 +298,45 @@ mod tests {
 
     fn jac(ux: f32, vx: f32, uy: f32, vy: f32) -> Jacobian {
         Jacobian { ux, vx, uy, vy }
+    }
+
+    #[test]
+    fn hypot_matches_libm() {
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut bits = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed as u32
+        };
+        let mut check = |x: f32, y: f32| {
+            let (got, want) = (hypot(x, y), x.hypot(y));
+            if cfg!(all(target_os = "linux", target_env = "gnu")) {
+                assert_eq!(got.to_bits(), want.to_bits(), "hypot({x:e}, {y:e})");
+            } else {
+                assert!(got.to_bits().abs_diff(want.to_bits()) <= 1 || got == want);
+            }
+        };
+        for _ in 0..2_000_000 {
+            // Random bit patterns (every exponent, subnormals included)...
+            let (x, y) = (f32::from_bits(bits()), f32::from_bits(bits()));
+            check(x, y);
+            // ... and derivative-like magnitudes.
+            let (a, b) = (bits() as f32 / 2e5, (bits() >> 8) as f32 / 3e4);
+            check(a, -b);
+        }
+        for (x, y) in [
+            (0.0, 0.0),
+            (-0.0, 0.0),
+            (3.0, 4.0),
+            (f32::MAX, f32::MAX),
+            (f32::MIN_POSITIVE, 1e-45),
+            (f32::INFINITY, f32::NAN),
+            (f32::NAN, 1.0),
+            (f32::NEG_INFINITY, 0.0),
+        ] {
+            check(x, y);
+        }
     }
 
     #[test]

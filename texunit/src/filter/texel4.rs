@@ -281,7 +281,7 @@ pub(crate) fn linear4v<C: Counters>(
 /// products and partial sums that are integers below `2^24`, exact in `f32` in any
 /// order (fused or not), so the one final division rounds the exact weighted sum: the
 /// same value as the level-0 kernel's `row0 b0 + row1 b1`.
-#[inline]
+#[inline(always)]
 pub(crate) fn linear4_soa<C: Counters>(
     v: &LevelView<'_>,
     p: &TapParams,
