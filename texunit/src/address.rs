@@ -134,9 +134,12 @@ pub struct Axis {
     last: u32,
     pot: bool,
     size_f: f32,
+    /// `1 / size` rounded (exact for a power of two).
+    inv_size_f: f32,
 }
 
-// `size_f` is an exact copy of `size`, never NaN, so equality is total.
+// `size_f` is an exact copy of `size` and `inv_size_f` a function of it, never NaN,
+// so equality is total.
 impl Eq for Axis {}
 
 impl Axis {
@@ -150,6 +153,7 @@ impl Axis {
             last: size - 1,
             pot: size.is_power_of_two(),
             size_f: size as f32,
+            inv_size_f: 1.0 / size as f32,
         }
     }
 
@@ -165,6 +169,13 @@ impl Axis {
     #[must_use]
     pub const fn size_f32(self) -> f32 {
         self.size_f
+    }
+
+    /// `1.0 / self.size_f32()`, precomputed (the same rounded value).
+    #[inline]
+    #[must_use]
+    pub const fn inv_size_f32(self) -> f32 {
+        self.inv_size_f
     }
 
     /// Whether the size is a power of two.

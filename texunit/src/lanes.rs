@@ -77,7 +77,7 @@ pub fn wrap4(axis: Axis, mode: Wrap, f: Vec4) -> [u32; 4] {
     match mode {
         Wrap::Repeat if axis.is_pot() => {
             // f·(1/size) is exact for a power-of-two size.
-            let r = f - floor_fast(f * Vec4::splat(1.0 / axis.size_f32())) * size;
+            let r = f - floor_fast(f * Vec4::splat(axis.inv_size_f32())) * size;
             to_u32(r).map(|i| i & last)
         }
         Wrap::Repeat if f.abs().max_element() >= 16_777_216.0 => {
