@@ -21,7 +21,7 @@ use crate::filter::aniso::to_normalized;
 use crate::filter::mipmap::{LevelTaps, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
 use crate::lanes::for_live_lanes;
-use crate::lod::{final_lod, select_levels, Jacobian};
+use crate::lod::{final_lod, select_levels, Ellipse, Jacobian};
 use crate::sampler::{Pipeline, Sampler};
 use crate::texture::Texture;
 
@@ -50,7 +50,12 @@ pub struct FelinePlan {
 /// Steps 1–4 of the module docs for Jacobian `j` and anisotropy limit `max_aniso`.
 #[must_use]
 pub fn feline_plan(j: &Jacobian, max_aniso: f32) -> FelinePlan {
-    let e = j.ellipse();
+    plan_of(&j.ellipse(), max_aniso)
+}
+
+/// [`feline_plan`] of the ellipse `e` (computed once per quad by the kernel, which
+/// also needs its direction).
+fn plan_of(e: &Ellipse, max_aniso: f32) -> FelinePlan {
     let a = e.major.max(1.0);
     let mut b = e.minor.max(1.0).min(a);
     let wanted = 2.0 * a / b - 1.0;
@@ -91,7 +96,11 @@ impl QuadKernel for FelineKernel {
         let Footprint::Jacobian(j) = fp else {
             return MipmapKernel::sample4(tex, sampler, s, t, fp, mask, c);
         };
-        let plan = feline_plan(j, sampler.effective_max_anisotropy().min(MAX_PROBES as f32));
+        let e = j.ellipse();
+        let plan = plan_of(
+            &e,
+            sampler.effective_max_anisotropy().min(MAX_PROBES as f32),
+        );
         let choice = select_levels(
             final_lod(plan.lambda_base, sampler),
             sampler,
@@ -103,14 +112,22 @@ impl QuadKernel for FelineKernel {
         if n == 1 {
             return levels.sample4(sampler, s, t, mask, c);
         }
-        let dir = to_normalized(tex, sampler, j.ellipse().dir);
+        let dir = to_normalized(tex, sampler, e.dir);
         let mut weights = [0.0f64; MAX_PROBES];
         let mut total = 0.0;
         let inv_a2 = 1.0 / f64::from(plan.major * plan.major);
-        for (k, w) in weights.iter_mut().enumerate().take(n as usize) {
-            let d = f64::from(k as f32 - (n - 1) as f32 * 0.5) * f64::from(plan.spacing);
-            *w = (-2.0 * d * d * inv_a2).exp();
-            total += *w;
+        // Symmetric: k - (n - 1) / 2 is an exact half-integer in f32, so probe
+        // n - 1 - k has exactly -d and the same weight; one exp per pair. The total is
+        // still summed in probe order.
+        let n_us = n as usize;
+        for k in 0..n_us {
+            weights[k] = if k >= n_us.div_ceil(2) {
+                weights[n_us - 1 - k]
+            } else {
+                let d = f64::from(k as f32 - (n - 1) as f32 * 0.5) * f64::from(plan.spacing);
+                (-2.0 * d * d * inv_a2).exp()
+            };
+            total += weights[k];
         }
         // Channel-major: acc[k] holds channel k of the four lanes.
         let mut acc = [DVec4::ZERO; 4];
