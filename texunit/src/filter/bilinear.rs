@@ -6,10 +6,9 @@ use glam::Vec4;
 use crate::address::Axis;
 use crate::counters::Counters;
 use crate::filter::taps::linear_taps;
-use crate::filter::texel4::{fast_path, linear4};
+use crate::filter::texel4::{fast_path, linear4, linear4_soa, LevelView, TapParams};
 use crate::filter::Kernel;
-use crate::lanes::{floor4, floor_fast, for_live_lanes, wrap4};
-use crate::level::Level;
+use crate::lanes::{floor4, floor_fast, wrap4};
 use crate::sampler::{clamp_sub_texel_bits, Filter, Sampler, Wrap};
 use crate::texture::Texture;
 use crate::unorm::{texel_to_vec4_raw, UNORM8_SCALE};
@@ -77,27 +76,19 @@ impl Kernel for BilinearKernel {
         mask: u8,
         counters: &mut C,
     ) -> [Vec4; 4] {
-        let Some(bytes) = tex.base().bytes().filter(|_| fast_path(tex, sampler)) else {
+        if !fast_path(tex, sampler) {
             return linear4(tex.base(), 0, sampler, s.into(), t.into(), mask, counters);
-        };
-        let bits = u32::from(clamp_sub_texel_bits(sampler.sub_texel_bits));
-        let one = (1u32 << bits) as f32;
-        let (ax, ay) = (tex.axis_s(), tex.axis_t());
-        let (x0, x1, a) = taps4(ax, sampler.wrap_s, Vec4::from(s), bits);
-        let (y0, y1, b) = taps4(ay, sampler.wrap_t, Vec4::from(t), bits);
-        let scale = UNORM8_SCALE * one * one;
-        let w = ax.size();
-        let mut fetch = |x: u32, y: u32| {
-            counters.texel(0, x, y);
-            texel_to_vec4_raw(Level::fetch_bytes(bytes, w, x, y))
-        };
-        for_live_lanes(mask, |i| {
-            let (a1, b1) = (a[i], b[i]);
-            let (a0, b0) = (one - a1, one - b1);
-            let row0 = fetch(x0[i], y0[i]) * a0 + fetch(x1[i], y0[i]) * a1;
-            let row1 = fetch(x0[i], y1[i]) * a0 + fetch(x1[i], y1[i]) * a1;
-            (row0 * b0 + row1 * b1) / scale
-        })
+        }
+        // The channel-major UNORM8 taps: the same exact integer sums and one division
+        // per channel, so bit-identical to the per-lane `row0 b0 + row1 b1` blend.
+        linear4_soa(
+            &LevelView::of(tex.base(), 0),
+            &TapParams::new(sampler),
+            sampler,
+            (Vec4::from(s), Vec4::from(t), mask),
+            counters,
+        )
+        .to_lanes(mask)
     }
 }
 
