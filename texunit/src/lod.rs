@@ -309,7 +309,7 @@ mod tests {
             seed ^= seed << 17;
             seed as u32
         };
-        let mut check = |x: f32, y: f32| {
+        let check = |x: f32, y: f32| {
             let (got, want) = (hypot(x, y), x.hypot(y));
             if cfg!(all(target_os = "linux", target_env = "gnu")) {
                 assert_eq!(got.to_bits(), want.to_bits(), "hypot({x:e}, {y:e})");

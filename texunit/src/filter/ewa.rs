@@ -31,6 +31,7 @@ use glam::{DVec4, Vec4};
 use crate::address::BORDER;
 use crate::counters::Counters;
 use crate::filter::mipmap::MipmapKernel;
+use crate::filter::texel4::texel_at;
 use crate::filter::{Footprint, QuadKernel};
 use crate::format::Format;
 use crate::lanes::for_live_lanes;
@@ -361,12 +362,11 @@ fn ewa_level4<C: Counters>(
         let mut taps = 0u64;
         let (acc, total) = match (lvl.texels(), lvl.format()) {
             (Texels::Bytes(bytes), Format::Rgba8Unorm) if !uses_border => {
-                let texels = bytes.as_chunks::<4>().0;
-                let width = lvl.width() as usize;
+                let width = lvl.width();
                 let (acc, total) = ewa_lane(lvl, sampler, &k, &rows, u, v, |x, y| {
                     taps += 1;
                     c.texel(li, x, y);
-                    texel_to_vec4_raw(texels[y as usize * width + x as usize])
+                    texel_to_vec4_raw(texel_at(bytes, width, x, y))
                 });
                 (acc / 255.0, total)
             }

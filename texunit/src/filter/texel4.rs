@@ -40,9 +40,9 @@ pub(crate) struct LevelView<'a> {
     pub(crate) ax: Axis,
     /// The `t` axis.
     pub(crate) ay: Axis,
-    /// The texels of a UNORM8 level, one `[u8; 4]` per texel, row-major (`None` for
-    /// the other formats).
-    pub(crate) unorm: Option<&'a [[u8; 4]]>,
+    /// The bytes of a UNORM8 level, four per texel, row-major (`None` for the other
+    /// formats).
+    pub(crate) unorm: Option<&'a [u8]>,
 }
 
 impl<'a> LevelView<'a> {
@@ -56,7 +56,7 @@ impl<'a> LevelView<'a> {
     #[inline]
     pub(crate) fn of(lvl: &'a Level, li: u32) -> Self {
         let unorm = match (lvl.texels(), lvl.format()) {
-            (Texels::Bytes(b), Format::Rgba8Unorm) => Some(b.as_chunks::<4>().0),
+            (Texels::Bytes(b), Format::Rgba8Unorm) => Some(&**b),
             _ => None,
         };
         Self {
@@ -70,9 +70,20 @@ impl<'a> LevelView<'a> {
 
     /// Raw UNORM8 texel `(x, y)` (both in range) as `0..=255` values.
     #[inline(always)]
-    fn raw(texels: &[[u8; 4]], w: usize, x: u32, y: u32) -> Vec4 {
-        texel_to_vec4_raw(texels[y as usize * w + x as usize])
+    fn raw(texels: &[u8], w: u32, x: u32, y: u32) -> Vec4 {
+        texel_to_vec4_raw(texel_at(texels, w, x, y))
     }
+}
+
+/// Texel `(x, y)` of UNORM8 bytes `w` texels wide (`x < w`, `y` in range). The texel
+/// index is computed in `u32` (below `2^30` for sizes up to
+/// [`MAX_TEXTURE_SIZE`](crate::texture::MAX_TEXTURE_SIZE), so it never wraps), which
+/// lets the compiler see the byte offset cannot overflow: one bounds check per texel.
+#[inline(always)]
+pub(crate) fn texel_at(bytes: &[u8], w: u32, x: u32, y: u32) -> [u8; 4] {
+    let i = y.wrapping_mul(w).wrapping_add(x) as usize * 4;
+    let b = &bytes[i..i + 4];
+    [b[0], b[1], b[2], b[3]]
 }
 
 /// The sampler constants of the tap arithmetic, derived once per quad.
@@ -141,8 +152,8 @@ impl Soa4 {
 
 /// The UNORM8 texels `(x[i], y[i])` of the four lanes (all in range), as `u32`s.
 #[inline(always)]
-fn gather4(texels: &[[u8; 4]], w: u32, x: [u32; 4], y: [u32; 4]) -> [u32; 4] {
-    let at = |i: usize| u32::from_le_bytes(texels[y[i] as usize * w as usize + x[i] as usize]);
+fn gather4(texels: &[u8], w: u32, x: [u32; 4], y: [u32; 4]) -> [u32; 4] {
+    let at = |i: usize| u32::from_le_bytes(texel_at(texels, w, x[i], y[i]));
     [at(0), at(1), at(2), at(3)]
 }
 
@@ -323,7 +334,7 @@ pub(crate) fn linear4_soa<C: Counters>(
     }
     Soa4::from_lanes(match v.unorm {
         Some(texels) => {
-            let w = ax.size() as usize;
+            let w = ax.size();
             let raw_border = p.border * UNORM8_SCALE;
             let mut fetch = |x: u32, y: u32| {
                 if x == BORDER || y == BORDER {
