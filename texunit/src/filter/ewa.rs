@@ -31,13 +31,12 @@ use glam::{DVec4, Vec4};
 use crate::address::BORDER;
 use crate::counters::Counters;
 use crate::filter::mipmap::MipmapKernel;
-use crate::filter::texel4::texel_at;
 use crate::filter::{Footprint, QuadKernel};
 use crate::format::Format;
 use crate::lanes::for_live_lanes;
 use crate::level::{Level, Texels};
 use crate::lod::{final_lod, select_levels, Jacobian};
-use crate::sampler::{Pipeline, Sampler, Wrap};
+use crate::sampler::{Pipeline, Sampler};
 use crate::texture::Texture;
 use crate::unorm::texel_to_vec4_raw;
 
@@ -129,180 +128,10 @@ pub fn level_conic(plan: &EwaPlan, sx: f64, sy: f64) -> Conic {
     }
 }
 
-/// The row bounds of one level's conic: texels whose `f32` `Q` (as [`ewa_lane`]
-/// evaluates it) is below 1 have an exact `Q` below `limit`.
-///
-/// `Q` is `((A dx) dx + (B dx) dy) + (C dy) dy` with `dx = x - u` rounded to `f32`:
-/// about ten roundings of relative size `2^-24`, so
-/// `|Q_f32 - Q| <= 8 * 2^-24 * (A dx^2 + |B dx dy| + C dy^2)`; over the bounding box
-/// (`|dx| <= du`, `|dy| <= dv`) the bracket is at most `s_max` below. `limit` takes
-/// twice that bound.
-#[derive(Clone, Copy, Debug)]
-struct RowBounds {
-    a: f64,
-    b: f64,
-    c: f64,
-    limit: f64,
-}
-
-impl RowBounds {
-    fn new(k: &Conic) -> Self {
-        let (a, b, c) = (f64::from(k.a), f64::from(k.b), f64::from(k.c));
-        let (du, dv) = (f64::from(k.du) + 1.0, f64::from(k.dv) + 1.0);
-        let s_max = a.abs() * du * du + b.abs() * du * dv + c.abs() * dv * dv;
-        Self {
-            a,
-            b,
-            c,
-            limit: 1.0 + 16.0 * f64::from(f32::EPSILON) * 0.5 * s_max,
-        }
-    }
-
-    /// The columns `lo..=hi` (within `x0..=x1`) of row offset `dy` that may hold a
-    /// texel with `Q_f32 < 1`; `None` when none can. On the row, `Q` as a function of
-    /// `dx` is a parabola opening upwards (`A > 0`): `Q < limit` between its two
-    /// roots, widened by a texel on each side against the rounding of the roots
-    /// themselves.
-    #[inline]
-    fn columns(&self, dy: f32, u: f32, x0: i64, x1: i64) -> Option<(i64, i64)> {
-        let dy = f64::from(dy);
-        let bh = self.b * dy;
-        let disc = bh * bh - 4.0 * self.a * (self.c * dy * dy - self.limit);
-        if disc.is_nan() || self.a <= 0.0 {
-            return Some((x0, x1));
-        }
-        if disc < 0.0 {
-            return None;
-        }
-        let sq = disc.sqrt();
-        let inv = 0.5 / self.a;
-        let u = f64::from(u);
-        // Clamped in f64 to the box (whose ends are exact in f64), then converted.
-        let lo = ((u + (-bh - sq) * inv).floor() - 1.0).max(x0 as f64);
-        let hi = ((u + (-bh + sq) * inv).ceil() + 1.0).min(x1 as f64);
-        (lo <= hi).then_some((lo as i64, hi as i64))
-    }
-}
-
 /// Step 4 on one level for one lane centred at texel-space `(u, v)`; `fetch` returns
 /// raw texel values (scaled by `scale` to linear) and counts.
-///
-/// The same texels, weights and summation order as [`ewa_lane_reference`], with `Q`
-/// evaluated by the same operations, so the accepted set and the table bins are the
-/// reference's; but each row only visits the columns [`RowBounds::columns`] leaves,
-/// which contain every texel the reference accepts (it skips only texels with
-/// `Q >= 1`, which add nothing), and the wrap mode is resolved once per lane.
 #[inline]
 fn ewa_lane(
-    lvl: &Level,
-    sampler: &Sampler,
-    k: &Conic,
-    rows: &RowBounds,
-    u: f32,
-    v: f32,
-    fetch: impl FnMut(u32, u32) -> Vec4,
-) -> (DVec4, f64) {
-    let ax = lvl.axis_s();
-    let last = i64::from(ax.size() - 1);
-    match sampler.wrap_s {
-        Wrap::Repeat if ax.is_pot() => {
-            ewa_rows(lvl, sampler, k, rows, (u, v), |x| (x & last) as u32, fetch)
-        }
-        Wrap::ClampToEdge => ewa_rows(
-            lvl,
-            sampler,
-            k,
-            rows,
-            (u, v),
-            |x| x.clamp(0, last) as u32,
-            fetch,
-        ),
-        mode => ewa_rows(lvl, sampler, k, rows, (u, v), |x| ax.wrap(mode, x), fetch),
-    }
-}
-
-/// [`ewa_lane`] with the `s` wrap `wrap_s`.
-#[inline(always)]
-fn ewa_rows(
-    lvl: &Level,
-    sampler: &Sampler,
-    k: &Conic,
-    rows: &RowBounds,
-    (u, v): (f32, f32),
-    wrap_s: impl Fn(i64) -> u32,
-    mut fetch: impl FnMut(u32, u32) -> Vec4,
-) -> (DVec4, f64) {
-    let table = weight_table();
-    let ay = lvl.axis_t();
-    // Texel centres at i + 1/2: shift so they sit at integers.
-    let (u, v) = (u - 0.5, v - 0.5);
-    if !(u.is_finite() && v.is_finite()) {
-        return (DVec4::ZERO, 0.0);
-    }
-    let (x0, x1) = ((u - k.du).ceil() as i64, (u + k.du).floor() as i64);
-    let (y0, y1) = ((v - k.dv).ceil() as i64, (v + k.dv).floor() as i64);
-    let mut acc = DVec4::ZERO;
-    let mut total = 0.0f64;
-    for y in y0..=y1 {
-        let dy = (y as f64 - f64::from(v)) as f32;
-        let Some((lo, hi)) = rows.columns(dy, u, x0, x1) else {
-            continue;
-        };
-        let ty = ay.wrap(sampler.wrap_t, y);
-        let cdy2 = k.c * dy * dy;
-        // Eight columns at a time (vectorised): `x as f64 + j` is `(x + j) as f64`
-        // (exact below 2^53; beyond, a row has one column), so `dx` is the reference's.
-        let mut x = lo;
-        loop {
-            let xf = x as f64;
-            let mut q = [0.0f32; CHUNK];
-            for (j, q) in q.iter_mut().enumerate() {
-                let dx = (xf + j as f64 - f64::from(u)) as f32;
-                // The reference's k.a dx dx + k.b dx dy + k.c dy dy, operation for operation.
-                *q = k.a * dx * dx + k.b * dx * dy + cdy2;
-            }
-            let left = hi - x;
-            let mut inside = 0u32;
-            for (j, &q) in q.iter().enumerate() {
-                inside |= u32::from(q < 1.0) << j;
-            }
-            if left < CHUNK as i64 - 1 {
-                inside &= (2u32 << left) - 1;
-            }
-            while inside != 0 {
-                let j = inside.trailing_zeros() as usize;
-                inside &= inside - 1;
-                let w = table[bin(q[j])];
-                acc += fetch(wrap_s(x + j as i64), ty).as_dvec4() * f64::from(w);
-                total += f64::from(w);
-            }
-            if left < CHUNK as i64 {
-                break;
-            }
-            x += CHUNK as i64;
-        }
-    }
-    (acc, total)
-}
-
-/// Columns per step of the row loop.
-const CHUNK: usize = 8;
-
-/// The table bin of `q < 1`: `(q * size) as usize` (truncation, negatives to 0),
-/// computed as `floor` (exact), `max(0)` and the `2^23` mantissa trick, which is
-/// exact for the integers `0..size` that remain (cheaper than the saturating
-/// float-to-integer conversion).
-#[inline(always)]
-fn bin(q: f32) -> usize {
-    debug_assert!(q < 1.0);
-    let f = (q * WEIGHT_TABLE_SIZE as f32).floor().max(0.0);
-    ((f + 8_388_608.0).to_bits() & 0x7F_FFFF) as usize & (WEIGHT_TABLE_SIZE - 1)
-}
-
-/// Step 4 texel by texel over the whole bounding box (the definition; taken by
-/// the row-bounded [`ewa_lane`] is tested against).
-#[cfg(test)]
-fn ewa_lane_reference(
     lvl: &Level,
     sampler: &Sampler,
     k: &Conic,
@@ -352,28 +181,17 @@ fn ewa_level4<C: Counters>(
     let sx = f64::from(lvl.width()) / f64::from(base.width());
     let sy = f64::from(lvl.height()) / f64::from(base.height());
     let k = level_conic(plan, sx, sy);
-    let rows = RowBounds::new(&k);
     let (w, h) = (lvl.axis_s().size_f32(), lvl.axis_t().size_f32());
     let border = Vec4::from(sampler.border.rgba());
-    let uses_border = sampler.uses_border();
     let (s, t) = (s.to_array(), t.to_array());
     for_live_lanes(mask, |i| {
         let (u, v) = (s[i] * w, t[i] * h);
         let mut taps = 0u64;
         let (acc, total) = match (lvl.texels(), lvl.format()) {
-            (Texels::Bytes(bytes), Format::Rgba8Unorm) if !uses_border => {
-                let width = lvl.width();
-                let (acc, total) = ewa_lane(lvl, sampler, &k, &rows, u, v, |x, y| {
-                    taps += 1;
-                    c.texel(li, x, y);
-                    texel_to_vec4_raw(texel_at(bytes, width, x, y))
-                });
-                (acc / 255.0, total)
-            }
             (Texels::Bytes(bytes), Format::Rgba8Unorm) => {
                 let width = lvl.width();
                 let border = border * 255.0;
-                let (acc, total) = ewa_lane(lvl, sampler, &k, &rows, u, v, |x, y| {
+                let (acc, total) = ewa_lane(lvl, sampler, &k, u, v, |x, y| {
                     taps += 1;
                     if x == BORDER || y == BORDER {
                         c.border(1);
@@ -385,7 +203,7 @@ fn ewa_level4<C: Counters>(
                 });
                 (acc / 255.0, total)
             }
-            _ => ewa_lane(lvl, sampler, &k, &rows, u, v, |x, y| {
+            _ => ewa_lane(lvl, sampler, &k, u, v, |x, y| {
                 taps += 1;
                 if x == BORDER || y == BORDER {
                     c.border(1);
@@ -441,88 +259,6 @@ impl QuadKernel for EwaKernel {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The row-bounded loop accepts exactly the reference's texels, in its order, with
-    /// its weights: bit-identical sums on random, eccentric, rotated and clamped conics.
-    #[test]
-    fn bounded_rows_match_the_reference_loop() {
-        let tex = Texture::from_fn(64, 32, |x, y| {
-            [
-                (x * 4) as u8,
-                (y * 8) as u8,
-                (x ^ y) as u8 * 3,
-                255 - x as u8,
-            ]
-        })
-        .unwrap();
-        let lvl = tex.base();
-        let mut seed = 0x9e37_79b9_u32;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            f64::from(seed) / f64::from(u32::MAX)
-        };
-        for wrap in [Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat] {
-            let smp = Sampler::bilinear(wrap);
-            for case in 0..3000 {
-                let major = [0.3, 2.0, 15.0, 60.0, 400.0][case % 5] * (0.5 + next());
-                let minor = major / [1.0, 3.0, 16.0, 40.0][case / 5 % 4] * (0.5 + next());
-                let theta = next() * std::f64::consts::TAU;
-                let (c, s) = (theta.cos(), theta.sin());
-                let j = Jacobian {
-                    ux: (major * c) as f32,
-                    vx: (major * s) as f32,
-                    uy: (-minor * s) as f32,
-                    vy: (minor * c) as f32,
-                };
-                let plan = ewa_plan(&j, [16.0, 4.0, 64.0][case % 3]);
-                let k = level_conic(&plan, 1.0, 1.0);
-                let rows = RowBounds::new(&k);
-                let mag = [1.0, 100.0, 1e5][case % 3];
-                let u = ((next() * 2.0 - 1.0) * 64.0 * mag) as f32;
-                let v = ((next() * 2.0 - 1.0) * 32.0 * mag) as f32;
-                let mut seen = Vec::new();
-                let mut want = Vec::new();
-                let r = ewa_lane_reference(lvl, &smp, &k, u, v, |x, y| {
-                    want.push((x, y));
-                    lvl.texel_linear(x, y)
-                });
-                let f = ewa_lane(lvl, &smp, &k, &rows, u, v, |x, y| {
-                    seen.push((x, y));
-                    lvl.texel_linear(x, y)
-                });
-                assert_eq!(seen, want, "case {case}: {k:?} at ({u}, {v})");
-                assert_eq!(f, r, "case {case}");
-            }
-        }
-    }
-
-    #[test]
-    fn bin_is_the_saturating_truncation() {
-        let mut q = -0.01f32;
-        while q < 1.0 {
-            let want = ((q * WEIGHT_TABLE_SIZE as f32) as usize).min(WEIGHT_TABLE_SIZE - 1);
-            assert_eq!(bin(q), want, "q = {q}");
-            q = if q > 0.99 {
-                q.next_up()
-            } else {
-                q + 1.0 / 4099.0
-            };
-        }
-        for q in [
-            -1e30f32,
-            -5.0,
-            -0.0,
-            0.0,
-            1e-40,
-            1.0f32.next_down(),
-            255.0 / 256.0,
-        ] {
-            let want = ((q * WEIGHT_TABLE_SIZE as f32) as usize).min(WEIGHT_TABLE_SIZE - 1);
-            assert_eq!(bin(q), want, "q = {q}");
-        }
-    }
 
     #[test]
     fn weight_table_is_a_normalised_gaussian() {
