@@ -18,9 +18,10 @@ use glam::{DVec4, Vec4};
 
 use crate::counters::Counters;
 use crate::filter::aniso::to_normalized;
-use crate::filter::mipmap::{sample_levels4, MipmapKernel};
+use crate::filter::mipmap::{LevelTaps, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
-use crate::lod::{final_lod, select_levels, Jacobian};
+use crate::lanes::for_live_lanes;
+use crate::lod::{final_lod, select_levels, Ellipse, Jacobian};
 use crate::sampler::{Pipeline, Sampler};
 use crate::texture::Texture;
 
@@ -49,7 +50,12 @@ pub struct FelinePlan {
 /// Steps 1–4 of the module docs for Jacobian `j` and anisotropy limit `max_aniso`.
 #[must_use]
 pub fn feline_plan(j: &Jacobian, max_aniso: f32) -> FelinePlan {
-    let e = j.ellipse();
+    plan_of(&j.ellipse(), max_aniso)
+}
+
+/// [`feline_plan`] of the ellipse `e` (computed once per quad by the kernel, which
+/// also needs its direction).
+fn plan_of(e: &Ellipse, max_aniso: f32) -> FelinePlan {
     let a = e.major.max(1.0);
     let mut b = e.minor.max(1.0).min(a);
     let wanted = 2.0 * a / b - 1.0;
@@ -90,7 +96,11 @@ impl QuadKernel for FelineKernel {
         let Footprint::Jacobian(j) = fp else {
             return MipmapKernel::sample4(tex, sampler, s, t, fp, mask, c);
         };
-        let plan = feline_plan(j, sampler.effective_max_anisotropy().min(MAX_PROBES as f32));
+        let e = j.ellipse();
+        let plan = plan_of(
+            &e,
+            sampler.effective_max_anisotropy().min(MAX_PROBES as f32),
+        );
         let choice = select_levels(
             final_lod(plan.lambda_base, sampler),
             sampler,
@@ -98,28 +108,40 @@ impl QuadKernel for FelineKernel {
         );
         let n = plan.probes;
         c.probes(u64::from(mask.count_ones()) * u64::from(n));
+        let levels = LevelTaps::new(tex, sampler, choice);
         if n == 1 {
-            return sample_levels4(tex, sampler, s, t, choice, mask, c);
+            return levels.sample4(sampler, s, t, mask, c);
         }
-        let dir = to_normalized(tex, sampler, j.ellipse().dir);
+        let dir = to_normalized(tex, sampler, e.dir);
         let mut weights = [0.0f64; MAX_PROBES];
         let mut total = 0.0;
         let inv_a2 = 1.0 / f64::from(plan.major * plan.major);
-        for (k, w) in weights.iter_mut().enumerate().take(n as usize) {
-            let d = f64::from(k as f32 - (n - 1) as f32 * 0.5) * f64::from(plan.spacing);
-            *w = (-2.0 * d * d * inv_a2).exp();
-            total += *w;
+        // Symmetric: k - (n - 1) / 2 is an exact half-integer in f32, so probe
+        // n - 1 - k has exactly -d and the same weight; one exp per pair. The total is
+        // still summed in probe order.
+        let n_us = n as usize;
+        for k in 0..n_us {
+            weights[k] = if k >= n_us.div_ceil(2) {
+                weights[n_us - 1 - k]
+            } else {
+                let d = f64::from(k as f32 - (n - 1) as f32 * 0.5) * f64::from(plan.spacing);
+                (-2.0 * d * d * inv_a2).exp()
+            };
+            total += weights[k];
         }
+        // Channel-major: acc[k] holds channel k of the four lanes.
         let mut acc = [DVec4::ZERO; 4];
         for (k, &w) in weights.iter().enumerate().take(n as usize) {
             let d = (k as f32 - (n - 1) as f32 * 0.5) * plan.spacing;
-            let r = sample_levels4(tex, sampler, s + d * dir.x, t + d * dir.y, choice, mask, c);
-            for (a, r) in acc.iter_mut().zip(r) {
+            let r = levels.sample_soa(sampler, s + d * dir.x, t + d * dir.y, mask, c);
+            for (a, r) in acc.iter_mut().zip(r.ch) {
                 *a += r.as_dvec4() * w;
             }
         }
         // Accumulated in f64: for a constant the quotient rounds back to it exactly.
-        acc.map(|a| (a / total).as_vec4())
+        for_live_lanes(mask, |i| {
+            (DVec4::new(acc[0][i], acc[1][i], acc[2][i], acc[3][i]) / total).as_vec4()
+        })
     }
 }
 

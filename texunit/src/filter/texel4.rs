@@ -7,9 +7,9 @@
 //! sRGB and float levels blend decoded linear values in lerp form
 //! (`a + alpha (b - a)`), which returns a constant exactly.
 
-use glam::Vec4;
+use glam::{IVec4, Mat4, Vec4};
 
-use crate::address::BORDER;
+use crate::address::{Axis, BORDER};
 use crate::counters::Counters;
 use crate::filter::bilinear::taps4;
 use crate::format::Format;
@@ -25,6 +25,150 @@ use crate::unorm::{texel_to_vec4_raw, UNORM8_SCALE};
 #[must_use]
 pub(crate) fn fast_path(tex: &Texture, sampler: &Sampler) -> bool {
     tex.format() == Format::Rgba8Unorm && !sampler.uses_border()
+}
+
+/// One level prepared for four-lane taps: the level lookup, its axes and the format
+/// branch are resolved once per quad (and shared by every probe of the quad), not per
+/// texel.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LevelView<'a> {
+    /// The level.
+    pub(crate) lvl: &'a Level,
+    /// Its index (for the counters).
+    pub(crate) li: u32,
+    /// The `s` axis.
+    pub(crate) ax: Axis,
+    /// The `t` axis.
+    pub(crate) ay: Axis,
+    /// The bytes of a UNORM8 level, four per texel, row-major (`None` for the other
+    /// formats).
+    pub(crate) unorm: Option<&'a [u8]>,
+}
+
+impl<'a> LevelView<'a> {
+    /// Level `li` of `tex` (built on first use).
+    #[inline]
+    pub(crate) fn new(tex: &'a Texture, li: u32) -> Self {
+        Self::of(tex.level(li), li)
+    }
+
+    /// `lvl`, counted as level `li`.
+    #[inline]
+    pub(crate) fn of(lvl: &'a Level, li: u32) -> Self {
+        let unorm = match (lvl.texels(), lvl.format()) {
+            (Texels::Bytes(b), Format::Rgba8Unorm) => Some(&**b),
+            _ => None,
+        };
+        Self {
+            lvl,
+            li,
+            ax: lvl.axis_s(),
+            ay: lvl.axis_t(),
+            unorm,
+        }
+    }
+
+    /// Raw UNORM8 texel `(x, y)` (both in range) as `0..=255` values.
+    #[inline(always)]
+    fn raw(texels: &[u8], w: u32, x: u32, y: u32) -> Vec4 {
+        texel_to_vec4_raw(texel_at(texels, w, x, y))
+    }
+}
+
+/// Texel `(x, y)` of UNORM8 bytes `w` texels wide (`x < w`, `y` in range). The texel
+/// index is computed in `u32` (below `2^30` for sizes up to
+/// [`MAX_TEXTURE_SIZE`](crate::texture::MAX_TEXTURE_SIZE), so it never wraps), which
+/// lets the compiler see the byte offset cannot overflow: one bounds check per texel.
+#[inline(always)]
+pub(crate) fn texel_at(bytes: &[u8], w: u32, x: u32, y: u32) -> [u8; 4] {
+    let i = y.wrapping_mul(w).wrapping_add(x) as usize * 4;
+    let b = &bytes[i..i + 4];
+    [b[0], b[1], b[2], b[3]]
+}
+
+/// The sampler constants of the tap arithmetic, derived once per quad.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct TapParams {
+    /// Sub-texel bits of the linear weights.
+    bits: u32,
+    /// `2^bits`.
+    one: f32,
+    /// The border colour, linear.
+    border: Vec4,
+    /// Whether a wrap mode can address the border (else no index is [`BORDER`]).
+    uses_border: bool,
+}
+
+impl TapParams {
+    #[inline]
+    pub(crate) fn new(sampler: &Sampler) -> Self {
+        let bits = u32::from(sampler.effective_sub_texel_bits());
+        Self {
+            bits,
+            one: (1u32 << bits) as f32,
+            border: Vec4::from(sampler.border.rgba()),
+            uses_border: sampler.uses_border(),
+        }
+    }
+}
+
+/// The colours of a quad's four lanes in channel-major order: `ch[k]` holds channel
+/// `k` (R, G, B, A) of lanes `0..4`. The vector arithmetic of the taps and blends is
+/// element-wise, so computing it per channel across lanes gives exactly the values
+/// the per-lane form gives. Dead lanes hold unspecified finite values until
+/// [`Soa4::to_lanes`] zeroes them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Soa4 {
+    pub(crate) ch: [Vec4; 4],
+}
+
+impl Soa4 {
+    /// From per-lane colours (a transpose).
+    #[inline(always)]
+    pub(crate) fn from_lanes(l: [Vec4; 4]) -> Self {
+        let t = Mat4::from_cols(l[0], l[1], l[2], l[3]).transpose();
+        Self {
+            ch: [t.x_axis, t.y_axis, t.z_axis, t.w_axis],
+        }
+    }
+
+    /// Per-lane colours, zero for the lanes outside `mask`.
+    #[inline(always)]
+    pub(crate) fn to_lanes(self, mask: u8) -> [Vec4; 4] {
+        let l = Self::from_lanes(self.ch).ch;
+        for_live_lanes(mask, |i| l[i])
+    }
+
+    /// `a + (b - a) w` per element (lerp form: a constant stays exact).
+    #[inline(always)]
+    pub(crate) fn lerp(a: Self, b: Self, w: f32) -> Self {
+        let mut ch = a.ch;
+        for (c, b) in ch.iter_mut().zip(b.ch) {
+            *c = *c + (b - *c) * w;
+        }
+        Self { ch }
+    }
+}
+
+/// The UNORM8 texels `(x[i], y[i])` of the four lanes (all in range), as `u32`s.
+#[inline(always)]
+fn gather4(texels: &[u8], w: u32, x: [u32; 4], y: [u32; 4]) -> [u32; 4] {
+    let at = |i: usize| u32::from_le_bytes(texel_at(texels, w, x[i], y[i]));
+    [at(0), at(1), at(2), at(3)]
+}
+
+/// Four packed RGBA8 texels as channel-major raw values (`0..=255`).
+#[inline(always)]
+fn channels4(t: [u32; 4]) -> [Vec4; 4] {
+    let v = IVec4::from_array(t.map(|x| x as i32));
+    let m = IVec4::splat(0xff);
+    let (v8, v16, v24): (IVec4, IVec4, IVec4) = (v >> 8i32, v >> 16i32, v >> 24i32);
+    [
+        (v & m).as_vec4(),
+        (v8 & m).as_vec4(),
+        (v16 & m).as_vec4(),
+        (v24 & m).as_vec4(),
+    ]
 }
 
 /// Texel `(x, y)` of `lvl` (level index `li`) as linear RGBA, or the border colour when
@@ -58,11 +202,56 @@ pub(crate) fn nearest4<C: Counters>(
     mask: u8,
     c: &mut C,
 ) -> [Vec4; 4] {
-    let (ax, ay) = (lvl.axis_s(), lvl.axis_t());
+    nearest4v(
+        &LevelView::of(lvl, li),
+        &TapParams::new(sampler),
+        sampler,
+        (s, t, mask),
+        c,
+    )
+}
+
+/// [`nearest4`] on a prepared level.
+#[inline]
+pub(crate) fn nearest4v<C: Counters>(
+    v: &LevelView<'_>,
+    p: &TapParams,
+    sampler: &Sampler,
+    lanes: (Vec4, Vec4, u8),
+    c: &mut C,
+) -> [Vec4; 4] {
+    nearest4_soa(v, p, sampler, lanes, c).to_lanes(lanes.2)
+}
+
+/// [`nearest4`] on a prepared level, channel-major (dead lanes unspecified).
+#[inline]
+pub(crate) fn nearest4_soa<C: Counters>(
+    v: &LevelView<'_>,
+    p: &TapParams,
+    sampler: &Sampler,
+    (s, t, mask): (Vec4, Vec4, u8),
+    c: &mut C,
+) -> Soa4 {
+    let (ax, ay, li) = (v.ax, v.ay, v.li);
     let x = wrap4(ax, sampler.wrap_s, floor4(s * ax.size_f32()));
     let y = wrap4(ay, sampler.wrap_t, floor4(t * ay.size_f32()));
-    let border = Vec4::from(sampler.border.rgba());
-    for_live_lanes(mask, |i| fetch_linear(lvl, li, x[i], y[i], border, c))
+    match v.unorm {
+        Some(texels) if !p.uses_border => {
+            for i in 0..4 {
+                if mask >> i & 1 == 1 {
+                    c.texel(li, x[i], y[i]);
+                }
+            }
+            // Dead lanes are read too (their wrapped indices are in range), not counted.
+            let t = channels4(gather4(texels, ax.size(), x, y));
+            Soa4 {
+                ch: t.map(|t| t / UNORM8_SCALE),
+            }
+        }
+        _ => Soa4::from_lanes(for_live_lanes(mask, |i| {
+            fetch_linear(v.lvl, li, x[i], y[i], p.border, c)
+        })),
+    }
 }
 
 /// Bilinear taps of four lanes at normalized `(s, t)` on level `lvl` (index `li`).
@@ -76,26 +265,86 @@ pub(crate) fn linear4<C: Counters>(
     mask: u8,
     c: &mut C,
 ) -> [Vec4; 4] {
-    let bits = u32::from(sampler.effective_sub_texel_bits());
-    let (ax, ay) = (lvl.axis_s(), lvl.axis_t());
-    let (x0, x1, a) = taps4(ax, sampler.wrap_s, s, bits);
-    let (y0, y1, b) = taps4(ay, sampler.wrap_t, t, bits);
-    let border = Vec4::from(sampler.border.rgba());
-    let one = (1u32 << bits) as f32;
-    match (lvl.texels(), lvl.format()) {
-        (Texels::Bytes(bytes), Format::Rgba8Unorm) => {
+    linear4v(
+        &LevelView::of(lvl, li),
+        &TapParams::new(sampler),
+        sampler,
+        (s, t, mask),
+        c,
+    )
+}
+
+/// [`linear4`] on a prepared level.
+#[inline]
+pub(crate) fn linear4v<C: Counters>(
+    v: &LevelView<'_>,
+    p: &TapParams,
+    sampler: &Sampler,
+    lanes: (Vec4, Vec4, u8),
+    c: &mut C,
+) -> [Vec4; 4] {
+    linear4_soa(v, p, sampler, lanes, c).to_lanes(lanes.2)
+}
+
+/// [`linear4`] on a prepared level, channel-major (dead lanes unspecified).
+///
+/// UNORM8: the integer weights `(2^bits - alpha) alpha` etc. and the raw bytes give
+/// products and partial sums that are integers below `2^24`, exact in `f32` in any
+/// order (fused or not), so the one final division rounds the exact weighted sum: the
+/// same value as the level-0 kernel's `row0 b0 + row1 b1`.
+#[inline(always)]
+pub(crate) fn linear4_soa<C: Counters>(
+    v: &LevelView<'_>,
+    p: &TapParams,
+    sampler: &Sampler,
+    (s, t, mask): (Vec4, Vec4, u8),
+    c: &mut C,
+) -> Soa4 {
+    let (ax, ay, li) = (v.ax, v.ay, v.li);
+    let (x0, x1, a) = taps4(ax, sampler.wrap_s, s, p.bits);
+    let (y0, y1, b) = taps4(ay, sampler.wrap_t, t, p.bits);
+    let one = p.one;
+    let scale = UNORM8_SCALE * one * one;
+    if let (Some(texels), false) = (v.unorm, p.uses_border) {
+        // Counted in the order of the per-lane reference blend.
+        for i in 0..4 {
+            if mask >> i & 1 == 1 {
+                c.texel(li, x0[i], y0[i]);
+                c.texel(li, x1[i], y0[i]);
+                c.texel(li, x0[i], y1[i]);
+                c.texel(li, x1[i], y1[i]);
+            }
+        }
+        // Dead lanes are read too (their wrapped indices are in range), not counted.
+        let w = ax.size();
+        let t00 = channels4(gather4(texels, w, x0, y0));
+        let t10 = channels4(gather4(texels, w, x1, y0));
+        let t01 = channels4(gather4(texels, w, x0, y1));
+        let t11 = channels4(gather4(texels, w, x1, y1));
+        let (a1, b1) = (Vec4::from(a), Vec4::from(b));
+        let (a0, b0) = (one - a1, one - b1);
+        let (w00, w10, w01, w11) = (a0 * b0, a1 * b0, a0 * b1, a1 * b1);
+        let mut ch = [Vec4::ZERO; 4];
+        for (k, o) in ch.iter_mut().enumerate() {
+            // Exact integers: t00 a0 b0 + t10 a1 b0 + t01 a0 b1 + t11 a1 b1.
+            let sum = t11[k].mul_add(w11, t01[k].mul_add(w01, t10[k].mul_add(w10, t00[k] * w00)));
+            *o = sum / scale;
+        }
+        return Soa4 { ch };
+    }
+    Soa4::from_lanes(match v.unorm {
+        Some(texels) => {
             let w = ax.size();
-            let raw_border = border * UNORM8_SCALE;
+            let raw_border = p.border * UNORM8_SCALE;
             let mut fetch = |x: u32, y: u32| {
                 if x == BORDER || y == BORDER {
                     c.border(1);
                     raw_border
                 } else {
                     c.texel(li, x, y);
-                    texel_to_vec4_raw(Level::fetch_bytes(bytes, w, x, y))
+                    LevelView::raw(texels, w, x, y)
                 }
             };
-            let scale = UNORM8_SCALE * one * one;
             for_live_lanes(mask, |i| {
                 let (a1, b1) = (a[i], b[i]);
                 let (a0, b0) = (one - a1, one - b1);
@@ -104,7 +353,8 @@ pub(crate) fn linear4<C: Counters>(
                 (row0 * b0 + row1 * b1) / scale
             })
         }
-        _ => {
+        None => {
+            let (lvl, border) = (v.lvl, p.border);
             let inv = 1.0 / one;
             for_live_lanes(mask, |i| {
                 let (fa, fb) = (a[i] * inv, b[i] * inv);
@@ -117,7 +367,7 @@ pub(crate) fn linear4<C: Counters>(
                 row0 + (row1 - row0) * fb
             })
         }
-    }
+    })
 }
 
 #[cfg(test)]
