@@ -368,7 +368,7 @@ fn help_explains_every_option_with_its_default() {
         ("--scene", "[default: plane]"),
         ("--width", "[default: 1920]"),
         ("--height", "[default: 1080]"),
-        ("--filter", "[default: bilinear]"),
+        ("--filter", "[default: feline]"),
         ("--cull", "[default: back]"),
         ("--out", "[default: texrast.png]"),
     ] {
@@ -418,7 +418,7 @@ fn scene_settings_apply_unless_the_flag_is_typed() {
         (v["width"].as_u64(), v["height"].as_u64()),
         (Some(20), Some(32))
     );
-    // The default of --filter (bilinear) does not count as typed.
+    // The default of --filter (feline) does not count as typed.
     let v = run(&["--cull", "back"]);
     assert_eq!(v["filter"], "nearest");
 }
