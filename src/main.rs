@@ -35,6 +35,9 @@ enum Command {
     Scenes,
     /// Time renders of built-in scenes (median of repeated frames).
     Bench(BenchArgs),
+    /// Render the ground-truth image of a scene (ray-traced, texture integrated
+    /// over each pixel), with its measured convergence.
+    Reference(texrast::evalcli::ReferenceArgs),
     /// Compare two PNGs of the same size pixel by pixel.
     Compare {
         /// First image.
@@ -44,6 +47,8 @@ enum Command {
         /// Also list up to this many differing pixels.
         #[arg(long, default_value_t = 0)]
         list: usize,
+        #[command(flatten)]
+        metrics: texrast::evalcli::MetricsArgs,
     },
 }
 
@@ -224,6 +229,8 @@ struct BenchArgs {
     json: Option<PathBuf>,
     #[command(flatten)]
     tex: TexArgs,
+    #[command(flatten)]
+    sweep: texrast::evalcli::SweepArgs,
 }
 
 fn pool(threads: Option<u32>) -> Result<rayon::ThreadPool> {
@@ -311,6 +318,18 @@ fn render(a: &RenderArgs) -> Result<()> {
 }
 
 fn bench(a: &BenchArgs) -> Result<()> {
+    if a.sweep.out.is_some() || a.sweep.scene.is_some() {
+        let mut opts = RenderOptions::default();
+        a.tex.apply(&mut opts);
+        let base = texrast::evalcli::SweepBase {
+            width: a.width,
+            height: a.height,
+            threads: a.threads,
+            warmup: a.warmup,
+            opts,
+        };
+        return texrast::evalcli::run_sweep(&a.sweep, &base);
+    }
     let pool = pool(Some(a.threads))?;
     let mut rows = Vec::new();
     println!("| scene | filter | threads | median ms | min-max ms | frames | covered |");
@@ -401,7 +420,17 @@ fn main() -> ExitCode {
             Ok(())
         }
         Some(Command::Bench(a)) => bench(a),
-        Some(Command::Compare { a, b, list }) => compare(a, b, *list),
+        Some(Command::Reference(a)) => texrast::evalcli::run_reference(a),
+        Some(Command::Compare { a, b, list, metrics }) => {
+            let pfm = [a, b]
+                .iter()
+                .any(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("pfm")));
+            if metrics.json || pfm {
+                texrast::evalcli::run_metrics(a, b, metrics)
+            } else {
+                compare(a, b, *list).and_then(|()| texrast::evalcli::run_metrics(a, b, metrics))
+            }
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

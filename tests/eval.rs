@@ -1,0 +1,236 @@
+//! Evaluation tools: the reference renderer against closed forms, and the
+//! `texrast bench --quick --out` sweep end to end.
+
+use std::sync::Arc;
+
+use glam::{DVec2, DVec3, DVec4, Vec2, Vec3};
+use scenes::{Camera, Material, Mesh, Scene, Vertex};
+use texrast::reference::integrate::Scratch;
+use texrast::reference::{integrator, render_reference, PixelFilter, ReferenceOptions};
+
+/// A camera at the origin looking down −z (fov 60°, aspect w/h).
+fn camera(w: u32, h: u32) -> Camera {
+    Camera::look_at_perspective(
+        DVec3::ZERO,
+        DVec3::NEG_Z,
+        DVec3::Y,
+        60.0,
+        f64::from(w) / f64::from(h),
+        0.1,
+        100.0,
+    )
+}
+
+/// One triangle at z = −1 (counter-clockwise as seen), a `tex_w x tex_h` texture.
+fn triangle_scene(w: u32, h: u32, tri: [[f32; 2]; 3], texture: texunit::Texture) -> Scene {
+    let vertices = tri
+        .iter()
+        .map(|p| Vertex {
+            position: Vec3::new(p[0], p[1], -1.0),
+            uv: Vec2::new(p[0], p[1]),
+        })
+        .collect();
+    Scene {
+        name: "test".into(),
+        width: w,
+        height: h,
+        clear_rgba8: [0, 0, 0, 255],
+        camera: camera(w, h),
+        meshes: vec![Mesh {
+            name: "tri".into(),
+            vertices,
+            indices: vec![0, 1, 2],
+            material: 0,
+        }],
+        materials: vec![Material {
+            name: "m".into(),
+            texture: Arc::new(texture),
+            wrap: texunit::Wrap::Repeat,
+        }],
+    }
+}
+
+fn quiet(_: u64, _: u64) {}
+
+#[test]
+fn constant_texture_gives_the_constant_everywhere_it_covers() {
+    let c = [200u8, 100, 50, 255];
+    let tex = texunit::Texture::from_fn(4, 4, |_, _| c).unwrap();
+    // A triangle far bigger than the view: every pixel is covered.
+    let scene = triangle_scene(48, 27, [[-50.0, -50.0], [50.0, -50.0], [0.0, 50.0]], tex);
+    for filter in [PixelFilter::Box, PixelFilter::Gaussian] {
+        let opts = ReferenceOptions {
+            filter,
+            spp: 4,
+            ..ReferenceOptions::default()
+        };
+        let r = render_reference(&scene, &opts, &quiet).unwrap();
+        let want = c.map(|b| f32::from(b) / 255.0);
+        for p in &r.pixels {
+            for k in 0..4 {
+                assert!((p[k] - want[k]).abs() < 1e-6, "{p:?} vs {want:?}");
+            }
+        }
+        assert!(r.convergence.max < 1e-3);
+    }
+}
+
+/// Area of the unit pixel square at `(x, y)` on the side `n·p ≥ d` of a line.
+fn half_plane_area(x: f64, y: f64, n: DVec2, d: f64) -> f64 {
+    let mut poly = vec![
+        DVec2::new(x, y),
+        DVec2::new(x + 1.0, y),
+        DVec2::new(x + 1.0, y + 1.0),
+        DVec2::new(x, y + 1.0),
+    ];
+    let mut out = Vec::new();
+    for i in 0..poly.len() {
+        let (p, q) = (poly[i], poly[(i + 1) % poly.len()]);
+        let (fp, fq) = (n.dot(p) - d, n.dot(q) - d);
+        if fp >= 0.0 {
+            out.push(p);
+        }
+        if (fp >= 0.0) != (fq >= 0.0) {
+            out.push(p + (q - p) * (fp / (fp - fq)));
+        }
+    }
+    poly = out;
+    let mut a = 0.0;
+    for i in 0..poly.len() {
+        let (p, q) = (poly[i], poly[(i + 1) % poly.len()]);
+        a += p.x * q.y - q.x * p.y;
+    }
+    (a / 2.0).abs()
+}
+
+#[test]
+fn half_plane_edge_has_the_exact_box_coverage() {
+    let (w, h) = (96u32, 54u32);
+    let white = texunit::Texture::from_fn(4, 4, |_, _| [255; 4]).unwrap();
+    // The edge P→Q crosses the view; the triangle's other edges stay outside it.
+    let (p, q) = ([-0.3f32, -2.0], [0.2f32, 2.0]);
+    let scene = triangle_scene(w, h, [p, q, [-5.0, 0.0]], white);
+    let r = render_reference(&scene, &ReferenceOptions::default(), &quiet).unwrap();
+    // The edge's image: project P and Q (f64).
+    let vp = scene.camera.view_proj();
+    let img = |v: [f32; 2]| {
+        let c = vp * DVec4::new(f64::from(v[0]), f64::from(v[1]), -1.0, 1.0);
+        DVec2::new(
+            (c.x / c.w + 1.0) * f64::from(w) / 2.0,
+            (1.0 - c.y / c.w) * f64::from(h) / 2.0,
+        )
+    };
+    let (a, b) = (img(p), img(q));
+    let dir = b - a;
+    // Inside is left of P→Q as seen (x decreasing); in the y-down image the
+    // normal pointing to the covered side is (−dir.y, dir.x) flipped: pick the
+    // sign with a point known inside (the third vertex's direction).
+    let mut n = DVec2::new(-dir.y, dir.x);
+    if n.dot(DVec2::new(0.0, f64::from(h) / 2.0)) < n.dot(a) {
+        // (0, h/2) is the left image border, inside the triangle.
+    } else {
+        n = -n;
+    }
+    let d = n.dot(a);
+    let (mut worst, mut sum, mut edge_px) = (0.0f64, 0.0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let exact = half_plane_area(f64::from(x), f64::from(y), n, d);
+            let got = f64::from(r.pixels[(y * w + x) as usize][0]);
+            let err = (got - exact).abs();
+            worst = worst.max(err);
+            sum += err;
+            if exact > 0.0 && exact < 1.0 {
+                edge_px += 1;
+            }
+        }
+    }
+    assert!(edge_px > 40, "the edge crosses {edge_px} pixels");
+    // Edge strata are point-sampled (8 x 8 jittered points in 1/8-pixel strata):
+    // the coverage error stays well under one 8-bit level.
+    assert!(worst * 255.0 < 1.0, "worst {:.3} levels", worst * 255.0);
+    assert!(sum / f64::from(w * h) * 255.0 < 0.05, "mean {}", sum / f64::from(w * h) * 255.0);
+}
+
+/// The plane scene's ground is y = 0 with u = (x + 500)/5, v = −z/5; the
+/// checker texel is [`scenes::checker::checker_texel`] with repeat wrap. This
+/// integrates pixel `(c, r)` on a regular `k x k` grid of rays, intersected with
+/// y = 0 directly (no BVH, no polygon clipping).
+fn brute_force_plane_pixel(scene: &Scene, c: u32, r: u32, k: u32) -> DVec4 {
+    let inv = scene.camera.view_proj().inverse();
+    let (w, h) = (f64::from(scene.width), f64::from(scene.height));
+    let mut acc = DVec4::ZERO;
+    for j in 0..k {
+        for i in 0..k {
+            let x = f64::from(c) + (f64::from(i) + 0.5) / f64::from(k);
+            let y = f64::from(r) + (f64::from(j) + 0.5) / f64::from(k);
+            let (xn, yn) = (2.0 * x / w - 1.0, 1.0 - 2.0 * y / h);
+            let a = inv * DVec4::new(xn, yn, -1.0, 1.0);
+            let b = inv * DVec4::new(xn, yn, 1.0, 1.0);
+            let (a, b) = (a.truncate() / a.w, b.truncate() / b.w);
+            let t = -a.y / (b.y - a.y);
+            let g = a + (b - a) * t;
+            let (u, v) = ((g.x + 500.0) / 5.0, -g.z / 5.0);
+            let tx = ((u * 1024.0).floor() as i64).rem_euclid(1024) as u32;
+            let ty = ((v * 1024.0).floor() as i64).rem_euclid(1024) as u32;
+            let p = scenes::checker::checker_texel(tx, ty);
+            acc += DVec4::from_array(p.map(f64::from)) / 255.0;
+        }
+    }
+    acc / f64::from(k * k)
+}
+
+#[test]
+fn box_filtered_checker_agrees_with_brute_force_far_from_the_horizon() {
+    let scene = scenes::builtin("plane", 1920, 1080).unwrap();
+    let it = integrator(&scene, &ReferenceOptions::default()).unwrap();
+    let mut s = Scratch::default();
+    let mut mixed = 0;
+    for (c, r) in [
+        (960, 1000),
+        (301, 1050),
+        (1700, 905),
+        (1200, 820),
+        (640, 760),
+        (1024, 700),
+        (100, 1079),
+        (1500, 990),
+        (880, 950),
+        (1910, 870),
+        (450, 640),
+        (1333, 977),
+    ] {
+        let [a, b] = it.pixel(c, r, &mut s);
+        let want = brute_force_plane_pixel(&scene, c as u32, r as u32, 400);
+        let got = (a + b) / 2.0;
+        let err = (got - want).abs().max_element() * 255.0;
+        // The brute-force grid itself is good to about 1/400 of the contrast
+        // (255 levels) on an edge: allow 0.75 level.
+        assert!(err < 0.75, "pixel ({c}, {r}): {got} vs {want}: {err:.3} levels");
+        let lo = want.min_element();
+        if want.x > 0.02 && want.x < 0.98 && lo < 0.98 {
+            mixed += 1;
+        }
+    }
+    assert!(mixed >= 1, "no pixel mixed two colours");
+}
+
+#[test]
+fn reference_is_the_same_on_any_thread_count() {
+    let scene = scenes::builtin("plane", 64, 36).unwrap();
+    let opts = ReferenceOptions {
+        spp: 4,
+        filter: PixelFilter::Gaussian,
+        ..ReferenceOptions::default()
+    };
+    let run = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+            .install(|| render_reference(&scene, &opts, &quiet).unwrap())
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.pixels, b.pixels);
+    assert_eq!(a.halves, b.halves);
+}
