@@ -289,16 +289,23 @@ pub fn run_sweep(a: &SweepArgs, base: &SweepBase) -> Result<()> {
     let higher = match a.metric.as_str() {
         "psnr" | "ssim" => true,
         "rmse" | "mean_abs" | "p99_abs" | "max_abs" | "flip" => false,
-        m => anyhow::bail!("unknown --metric {m:?} (psnr, rmse, mean_abs, p99_abs, max_abs, ssim, flip)"),
+        m => anyhow::bail!(
+            "unknown --metric {m:?} (psnr, rmse, mean_abs, p99_abs, max_abs, ssim, flip)"
+        ),
     };
     let peers = match &a.peers {
         Some(p) => {
-            let text = std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read {}", p.display()))?;
             parse_peers(&text).map_err(anyhow::Error::msg)?
         }
         None => Vec::new(),
     };
-    let (w, h) = if a.quick { (480, 270) } else { (base.width, base.height) };
+    let (w, h) = if a.quick {
+        (480, 270)
+    } else {
+        (base.width, base.height)
+    };
     let scene = load_scene(name, w, h)?;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let quiet = false;
@@ -306,9 +313,15 @@ pub fn run_sweep(a: &SweepArgs, base: &SweepBase) -> Result<()> {
     let (reference, ref_note) = if let Some(p) = &a.reference {
         let (rw, rh, px) = crate::pfm::read(p).map_err(anyhow::Error::msg)?;
         if (rw, rh) != (w, h) {
-            anyhow::bail!("reference {} is {rw}x{rh}, the sweep renders {w}x{h}", p.display());
+            anyhow::bail!(
+                "reference {} is {rw}x{rh}, the sweep renders {w}x{h}",
+                p.display()
+            );
         }
-        (crate::metrics::Image::from_unit_floats(rw, rh, &px), format!("{}", p.display()))
+        (
+            crate::metrics::Image::from_unit_floats(rw, rh, &px),
+            format!("{}", p.display()),
+        )
     } else {
         let opts = ReferenceOptions {
             filter: a.pixel_filter,
@@ -326,7 +339,11 @@ pub fn run_sweep(a: &SweepArgs, base: &SweepBase) -> Result<()> {
         );
         (
             crate::metrics::Image::from_unit_floats(r.width, r.height, &r.pixels),
-            format!("rendered ({} filter, spp {})", a.pixel_filter.name(), opts.spp),
+            format!(
+                "rendered ({} filter, spp {})",
+                a.pixel_filter.name(),
+                opts.spp
+            ),
         )
     };
     let list = configs(a.quick);
@@ -359,7 +376,10 @@ pub fn run_sweep(a: &SweepArgs, base: &SweepBase) -> Result<()> {
         "rows": rows,
         "peers": peers,
     });
-    crate::output::write_atomic(&dir.join("results.json"), &serde_json::to_vec_pretty(&json)?)?;
+    crate::output::write_atomic(
+        &dir.join("results.json"),
+        &serde_json::to_vec_pretty(&json)?,
+    )?;
     let mut points: Vec<crate::plot::Point> = rows
         .iter()
         .filter_map(|r| {
@@ -383,21 +403,40 @@ pub fn run_sweep(a: &SweepArgs, base: &SweepBase) -> Result<()> {
             });
         }
     }
-    let region = a.region.map_or_else(|| "whole frame".to_owned(), |r| format!("region {},{},{},{}", r.x0, r.y0, r.x1, r.y1));
+    let region = a.region.map_or_else(
+        || "whole frame".to_owned(),
+        |r| format!("region {},{},{},{}", r.x0, r.y0, r.x1, r.y1),
+    );
     let spec = crate::plot::PlotSpec {
-        title: format!("texrast {} {w}x{h}, {} threads: time vs {} ({region})", scene.name, base.threads, a.metric),
+        title: format!(
+            "texrast {} {w}x{h}, {} threads: time vs {} ({region})",
+            scene.name, base.threads, a.metric
+        ),
         y_label: format!("{} vs reference ({})", a.metric, a.pixel_filter.name()),
         higher_is_better: higher,
     };
     let img = crate::plot::plot(&points, &spec).context("cannot draw the chart")?;
-    write_png(&dir.join("time_vs_error.png"), img.width(), img.height(), img.as_raw())?;
+    write_png(
+        &dir.join("time_vs_error.png"),
+        img.width(),
+        img.height(),
+        img.as_raw(),
+    )?;
     println!("| config | median ms | fetches/px | misses/px | TU cycles/px | RMSE | PSNR dB | SSIM | FLIP |");
     println!("|---|---|---|---|---|---|---|---|---|");
     for r in &rows {
         let m = &r.metrics;
         println!(
             "| {} | {:.2} | {:.2} | {:.3} | {:.2} | {:.3} | {:.2} | {:.4} | {:.4} |",
-            r.config.label, r.median_ms, r.fetches_per_pixel, r.misses_per_pixel, r.tu_cycles_per_pixel, m.rmse, m.psnr, m.ssim, m.flip
+            r.config.label,
+            r.median_ms,
+            r.fetches_per_pixel,
+            r.misses_per_pixel,
+            r.tu_cycles_per_pixel,
+            m.rmse,
+            m.psnr,
+            m.ssim,
+            m.flip
         );
     }
     println!("-> {}", dir.display());

@@ -421,7 +421,12 @@ fn main() -> ExitCode {
         }
         Some(Command::Bench(a)) => bench(a),
         Some(Command::Reference(a)) => texrast::evalcli::run_reference(a),
-        Some(Command::Compare { a, b, list, metrics }) => {
+        Some(Command::Compare {
+            a,
+            b,
+            list,
+            metrics,
+        }) => {
             let pfm = [a, b]
                 .iter()
                 .any(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("pfm")));

@@ -51,7 +51,10 @@ impl Image {
         Self {
             width,
             height,
-            rgb: px.iter().map(|p| [p[0], p[1], p[2]].map(|v| v * 255.0)).collect(),
+            rgb: px
+                .iter()
+                .map(|p| [p[0], p[1], p[2]].map(|v| v * 255.0))
+                .collect(),
         }
     }
 
@@ -61,7 +64,15 @@ impl Image {
     pub fn to_rgb8(&self) -> Vec<u8> {
         self.rgb
             .iter()
-            .flat_map(|p| p.map(|v| if v.is_nan() { 0 } else { v.round().clamp(0.0, 255.0) as u8 }))
+            .flat_map(|p| {
+                p.map(|v| {
+                    if v.is_nan() {
+                        0
+                    } else {
+                        v.round().clamp(0.0, 255.0) as u8
+                    }
+                })
+            })
             .collect()
     }
 }
@@ -182,7 +193,10 @@ fn check(a: &Image, b: &Image, region: Region) -> Result<(), MetricsError> {
             return Err(MetricsError::Buffer(im.rgb.len(), n));
         }
     }
-    if region.x1 > a.width || region.y1 > a.height || region.x0 >= region.x1 || region.y0 >= region.y1
+    if region.x1 > a.width
+        || region.y1 > a.height
+        || region.x0 >= region.x1
+        || region.y0 >= region.y1
     {
         return Err(MetricsError::Region(region, a.width, a.height));
     }
@@ -372,11 +386,16 @@ mod tests {
     fn identical_images_have_zero_error() {
         let a = noise(40, 30, 1);
         let m = metrics(&a, &a, Region::full(40, 30)).unwrap();
-        assert_eq!((m.rmse, m.mean_abs, m.p99_abs, m.max_abs), (0.0, 0.0, 0.0, 0.0));
+        assert_eq!(
+            (m.rmse, m.mean_abs, m.p99_abs, m.max_abs),
+            (0.0, 0.0, 0.0, 0.0)
+        );
         assert!(m.psnr.is_infinite());
         assert!((m.ssim - 1.0).abs() < 1e-12, "{}", m.ssim);
         assert_eq!(m.flip, 0.0);
-        assert!(serde_json::to_string(&m).unwrap().contains("\"psnr\":\"inf\""));
+        assert!(serde_json::to_string(&m)
+            .unwrap()
+            .contains("\"psnr\":\"inf\""));
     }
 
     #[test]

@@ -70,12 +70,16 @@ pub fn decode(bytes: &[u8]) -> Result<(u32, u32, Vec<[f32; 4]>), PfmError> {
     if magic != "PF" {
         return Err(PfmError::Header(format!("magic {magic:?}")));
     }
-    let parse = |s: String| s.parse::<u32>().map_err(|_| PfmError::Header(format!("size {s:?}")));
+    let parse = |s: String| {
+        s.parse::<u32>()
+            .map_err(|_| PfmError::Header(format!("size {s:?}")))
+    };
     let w = parse(token()?)?;
     let h = parse(token()?)?;
     let scale: f32 = {
         let s = token()?;
-        s.parse().map_err(|_| PfmError::Header(format!("scale {s:?}")))?
+        s.parse()
+            .map_err(|_| PfmError::Header(format!("scale {s:?}")))?
     };
     if w == 0 || h == 0 || w > 1 << 15 || h > 1 << 15 || scale == 0.0 || !scale.is_finite() {
         return Err(PfmError::Header(format!("{w}x{h}, scale {scale}")));
@@ -121,7 +125,12 @@ mod tests {
 
     #[test]
     fn round_trip_keeps_rows_upright() {
-        let px = vec![[0.1, 0.2, 0.3, 1.0], [0.4, 0.5, 0.6, 1.0], [0.7, 0.8, 0.9, 1.0], [1.5, -1.0, 0.0, 1.0]];
+        let px = vec![
+            [0.1, 0.2, 0.3, 1.0],
+            [0.4, 0.5, 0.6, 1.0],
+            [0.7, 0.8, 0.9, 1.0],
+            [1.5, -1.0, 0.0, 1.0],
+        ];
         let b = encode(2, 2, &px);
         let (w, h, back) = decode(&b).unwrap();
         assert_eq!((w, h), (2, 2));

@@ -68,16 +68,21 @@ pub fn group_colour(group: &str) -> Rgba<u8> {
 pub fn pareto(points: &[Point], higher_is_better: bool) -> Vec<usize> {
     let better = |a: f64, b: f64| if higher_is_better { a > b } else { a < b };
     let mut idx: Vec<usize> = (0..points.len())
-        .filter(|&i| !points[i].peer && points[i].time_ms.is_finite() && points[i].value.is_finite())
+        .filter(|&i| {
+            !points[i].peer && points[i].time_ms.is_finite() && points[i].value.is_finite()
+        })
         .collect();
     idx.sort_by(|&a, &b| {
-        points[a].time_ms.total_cmp(&points[b].time_ms).then_with(|| {
-            if higher_is_better {
-                points[b].value.total_cmp(&points[a].value)
-            } else {
-                points[a].value.total_cmp(&points[b].value)
-            }
-        })
+        points[a]
+            .time_ms
+            .total_cmp(&points[b].time_ms)
+            .then_with(|| {
+                if higher_is_better {
+                    points[b].value.total_cmp(&points[a].value)
+                } else {
+                    points[a].value.total_cmp(&points[b].value)
+                }
+            })
     });
     let mut front = Vec::new();
     let mut best: Option<f64> = None;
@@ -150,7 +155,8 @@ pub fn plot(points: &[Point], spec: &PlotSpec) -> Result<RgbaImage, CanvasError>
         .filter(|p| p.time_ms > 0.0 && p.time_ms.is_finite() && p.value.is_finite())
         .collect();
     // Ranges.
-    let (mut t0, mut t1, mut v0, mut v1) = (f64::INFINITY, 0.0f64, f64::INFINITY, f64::NEG_INFINITY);
+    let (mut t0, mut t1, mut v0, mut v1) =
+        (f64::INFINITY, 0.0f64, f64::INFINITY, f64::NEG_INFINITY);
     for p in &good {
         t0 = t0.min(p.time_ms.log10());
         t1 = t1.max(p.time_ms.log10());
@@ -208,7 +214,13 @@ pub fn plot(points: &[Point], spec: &PlotSpec) -> Result<RgbaImage, CanvasError>
     c.text(ipx(LEFT - 100.0), ipx(TOP - 30.0), &spec.y_label, S, INK);
     let xl = "median render time, ms (log scale)";
     let xw = f64::from(font::text_width(xl, S));
-    c.text(ipx((LEFT + RIGHT - xw) / 2.0), ipx(BOTTOM + 50.0), xl, S, INK);
+    c.text(
+        ipx((LEFT + RIGHT - xw) / 2.0),
+        ipx(BOTTOM + 50.0),
+        xl,
+        S,
+        INK,
+    );
 
     // Pareto front (texrast points), as a staircase.
     let front = pareto(points, spec.higher_is_better);
@@ -289,7 +301,14 @@ pub fn plot(points: &[Point], spec: &PlotSpec) -> Result<RgbaImage, CanvasError>
         c.text(ipx(lx + 26.0), ipx(ly), "peer", S, PEER);
         ly += 28.0;
     }
-    c.line(px(lx), px(ly + 7.0), px(lx + 18.0), px(ly + 7.0), 2.0, FRONT);
+    c.line(
+        px(lx),
+        px(ly + 7.0),
+        px(lx + 18.0),
+        px(ly + 7.0),
+        2.0,
+        FRONT,
+    );
     c.text(ipx(lx + 26.0), ipx(ly), "Pareto front", S, INK);
     ly += 40.0;
     let note = if spec.higher_is_better {
@@ -319,7 +338,7 @@ mod tests {
     fn pareto_front_keeps_only_undominated_points() {
         let pts = [
             p("a", 1.0, 10.0, false),
-            p("b", 2.0, 9.0, false),  // slower and worse than a
+            p("b", 2.0, 9.0, false), // slower and worse than a
             p("c", 3.0, 20.0, false),
             p("d", 0.5, 50.0, true),  // a peer: not on our front
             p("e", 5.0, 20.0, false), // ties c, slower
@@ -332,7 +351,11 @@ mod tests {
 
     #[test]
     fn plot_draws_points_labels_and_legend() {
-        let pts = [p("fast", 2.0, 20.0, false), p("slow", 50.0, 35.0, false), p("peer", 10.0, 30.0, true)];
+        let pts = [
+            p("fast", 2.0, 20.0, false),
+            p("slow", 50.0, 35.0, false),
+            p("peer", 10.0, 30.0, true),
+        ];
         let spec = PlotSpec {
             title: "t".into(),
             y_label: "PSNR, dB".into(),

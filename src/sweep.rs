@@ -113,7 +113,11 @@ impl Config {
 pub fn configs(quick: bool) -> Vec<Config> {
     use FilterChoice as F;
     let len = LodFormula::Length;
-    let levels: &[f32] = if quick { &[4.0, 16.0] } else { &[2.0, 4.0, 8.0, 16.0] };
+    let levels: &[f32] = if quick {
+        &[4.0, 16.0]
+    } else {
+        &[2.0, 4.0, 8.0, 16.0]
+    };
     let mut v = vec![
         Config::new(F::Nearest, 1.0, len),
         Config::new(F::Bilinear, 1.0, len),
@@ -309,7 +313,12 @@ pub fn parse_peers(text: &str) -> Result<Vec<PeerPoint>, String> {
     for (n, line) in lines {
         let f: Vec<&str> = line.split(',').map(str::trim).collect();
         if f.len() != cols.len() {
-            return Err(format!("peers CSV line {}: {} fields, header has {}", n + 1, f.len(), cols.len()));
+            return Err(format!(
+                "peers CSV line {}: {} fields, header has {}",
+                n + 1,
+                f.len(),
+                cols.len()
+            ));
         }
         let num = |i: usize| {
             f[i].parse::<f64>()
@@ -319,7 +328,10 @@ pub fn parse_peers(text: &str) -> Result<Vec<PeerPoint>, String> {
         };
         let time_ms = num(ti)?;
         if time_ms <= 0.0 || !time_ms.is_finite() {
-            return Err(format!("peers CSV line {}: time_ms must be positive", n + 1));
+            return Err(format!(
+                "peers CSV line {}: time_ms must be positive",
+                n + 1
+            ));
         }
         let mut values = Vec::new();
         for (i, c) in cols.iter().enumerate() {
@@ -359,7 +371,17 @@ mod tests {
     fn config_list_covers_every_filter_and_lod() {
         let c = configs(false);
         let labels: Vec<&str> = c.iter().map(|c| c.label.as_str()).collect();
-        for l in ["nearest", "bilinear", "trilinear", "aniso-2", "aniso-16", "feline-8", "ewa-16", "trilinear/exact", "feline-16/max-abs"] {
+        for l in [
+            "nearest",
+            "bilinear",
+            "trilinear",
+            "aniso-2",
+            "aniso-16",
+            "feline-8",
+            "ewa-16",
+            "trilinear/exact",
+            "feline-16/max-abs",
+        ] {
             assert!(labels.contains(&l), "{l} missing from {labels:?}");
         }
         let mut sorted = labels.clone();
@@ -371,7 +393,8 @@ mod tests {
 
     #[test]
     fn peers_csv() {
-        let p = parse_peers("# llvmpipe\nlabel,time_ms,psnr\nllvmpipe nearest,4.34,15.7\n").unwrap();
+        let p =
+            parse_peers("# llvmpipe\nlabel,time_ms,psnr\nllvmpipe nearest,4.34,15.7\n").unwrap();
         assert_eq!(p.len(), 1);
         assert_eq!(p[0].values, vec![("psnr".to_owned(), 15.7)]);
         assert!(parse_peers("label,psnr\nx,1\n").is_err());

@@ -122,13 +122,10 @@ fn half_plane_edge_has_the_exact_box_coverage() {
     };
     let (a, b) = (img(p), img(q));
     let dir = b - a;
-    // Inside is left of P→Q as seen (x decreasing); in the y-down image the
-    // normal pointing to the covered side is (−dir.y, dir.x) flipped: pick the
-    // sign with a point known inside (the third vertex's direction).
+    // The covered side holds the left image border (x = 0), which lies inside
+    // the triangle: orient the normal towards it.
     let mut n = DVec2::new(-dir.y, dir.x);
     if n.dot(DVec2::new(0.0, f64::from(h) / 2.0)) < n.dot(a) {
-        // (0, h/2) is the left image border, inside the triangle.
-    } else {
         n = -n;
     }
     let d = n.dot(a);
@@ -145,11 +142,20 @@ fn half_plane_edge_has_the_exact_box_coverage() {
             }
         }
     }
+    eprintln!(
+        "half-plane: {edge_px} edge pixels, worst {:.3} levels, mean {:.4}",
+        worst * 255.0,
+        sum / f64::from(w * h) * 255.0
+    );
     assert!(edge_px > 40, "the edge crosses {edge_px} pixels");
     // Edge strata are point-sampled (8 x 8 jittered points in 1/8-pixel strata):
     // the coverage error stays well under one 8-bit level.
     assert!(worst * 255.0 < 1.0, "worst {:.3} levels", worst * 255.0);
-    assert!(sum / f64::from(w * h) * 255.0 < 0.05, "mean {}", sum / f64::from(w * h) * 255.0);
+    assert!(
+        sum / f64::from(w * h) * 255.0 < 0.05,
+        "mean {}",
+        sum / f64::from(w * h) * 255.0
+    );
 }
 
 /// The plane scene's ground is y = 0 with u = (x + 500)/5, v = −z/5; the
@@ -204,9 +210,13 @@ fn box_filtered_checker_agrees_with_brute_force_far_from_the_horizon() {
         let want = brute_force_plane_pixel(&scene, c as u32, r as u32, 400);
         let got = (a + b) / 2.0;
         let err = (got - want).abs().max_element() * 255.0;
+        eprintln!("checker pixel ({c}, {r}): {err:.3} levels from brute force");
         // The brute-force grid itself is good to about 1/400 of the contrast
         // (255 levels) on an edge: allow 0.75 level.
-        assert!(err < 0.75, "pixel ({c}, {r}): {got} vs {want}: {err:.3} levels");
+        assert!(
+            err < 0.75,
+            "pixel ({c}, {r}): {got} vs {want}: {err:.3} levels"
+        );
         let lo = want.min_element();
         if want.x > 0.02 && want.x < 0.98 && lo < 0.98 {
             mixed += 1;
@@ -233,4 +243,131 @@ fn reference_is_the_same_on_any_thread_count() {
     let (a, b) = (run(1), run(2));
     assert_eq!(a.pixels, b.pixels);
     assert_eq!(a.halves, b.halves);
+}
+
+/// Column `name` of a CSV row, as a number.
+fn field(header: &[&str], row: &[&str], name: &str) -> f64 {
+    let i = header
+        .iter()
+        .position(|h| *h == name)
+        .unwrap_or_else(|| panic!("no column {name}"));
+    row[i]
+        .parse()
+        .unwrap_or_else(|_| panic!("{name} = {:?}", row[i]))
+}
+
+#[test]
+fn quick_sweep_writes_sane_results() {
+    let dir = std::env::temp_dir().join(format!("texrast-sweep-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let peers = dir.with_extension("peers.csv");
+    std::fs::write(
+        &peers,
+        "label,time_ms,psnr,rmse\nllvmpipe trilinear,9.35,23.5,17.0\n",
+    )
+    .unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_texrast"))
+        .args([
+            "bench",
+            "--scene",
+            "plane",
+            "--quick",
+            "--threads",
+            "2",
+            "--out",
+        ])
+        .arg(&dir)
+        .arg("--peers")
+        .arg(&peers)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in [
+        "results.csv",
+        "results.json",
+        "time_vs_error.png",
+        "reference.pfm",
+        "reference.png",
+    ] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    let chart = image::open(dir.join("time_vs_error.png"))
+        .unwrap()
+        .to_rgba8();
+    assert_eq!(chart.dimensions(), (1600, 1000));
+    let csv = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let row = |label: &str| {
+        rows.iter()
+            .find(|r| r[0] == label)
+            .unwrap_or_else(|| panic!("no row {label}"))
+    };
+    let rmse = |l: &str| field(&header, row(l), "rmse");
+    let fetches = |l: &str| field(&header, row(l), "fetches_per_pixel");
+    // Error falls from nearest to bilinear to trilinear on the plane; the
+    // anisotropic filters beat trilinear.
+    assert!(rmse("nearest") >= rmse("bilinear"), "{csv}");
+    assert!(rmse("bilinear") >= rmse("trilinear"), "{csv}");
+    assert!(rmse("aniso-16") < rmse("trilinear"), "{csv}");
+    // One texel per lookup for nearest, four for bilinear, about eight for trilinear.
+    assert_eq!(fetches("nearest"), 1.0);
+    assert_eq!(fetches("bilinear"), 4.0);
+    assert!((6.0..=8.0).contains(&fetches("trilinear")));
+    for r in &rows {
+        let t = field(&header, r, "median_ms");
+        let psnr = field(&header, r, "psnr");
+        let ssim = field(&header, r, "ssim");
+        let flip = field(&header, r, "flip");
+        assert!(t > 0.0 && t < 10_000.0, "{r:?}");
+        assert!((10.0..60.0).contains(&psnr), "{r:?}");
+        assert!(
+            (0.0..=1.0).contains(&ssim) && (0.0..=1.0).contains(&flip),
+            "{r:?}"
+        );
+        assert_eq!(
+            field(&header, r, "pixels_covered"),
+            field(&header, &rows[0], "pixels_covered")
+        );
+    }
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("results.json")).unwrap()).unwrap();
+    assert_eq!(json["rows"].as_array().unwrap().len(), rows.len());
+    assert_eq!(json["peers"][0]["label"], "llvmpipe trilinear");
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_file(&peers);
+}
+
+#[test]
+fn reference_cli_rejects_bad_input_without_output() {
+    let dir = std::env::temp_dir();
+    let png = dir.join(format!("texrast-ref-bad-{}.png", std::process::id()));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_texrast"))
+        .args(["reference", "--scene", "nosuchscene", "--out"])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!png.exists());
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_texrast"))
+        .args([
+            "reference",
+            "--spp",
+            "0",
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--out",
+        ])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!png.exists());
 }

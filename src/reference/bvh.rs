@@ -166,7 +166,7 @@ impl Bvh {
         // NaN (0 · inf) compares false and keeps the box: conservative.
         let near = t0.min(t1).max_element().max(0.0);
         let far = t0.max(t1).min_element().min(tmax);
-        !(near > far)
+        near <= far || near.is_nan() || far.is_nan()
     }
 
     fn hit_tri(&self, i: usize, r: &Ray, tmax: f64) -> Option<(f64, f64, f64)> {

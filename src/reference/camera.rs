@@ -78,7 +78,12 @@ mod tests {
         let s = scenes::builtin("plane", 1920, 1080).unwrap();
         let g = RayGen::new(&s.camera, 1920, 1080);
         let vp = s.camera.view_proj();
-        for (x, y) in [(0.5, 0.5), (960.0, 586.53), (1919.5, 1079.5), (100.25, 700.75)] {
+        for (x, y) in [
+            (0.5, 0.5),
+            (960.0, 586.53),
+            (1919.5, 1079.5),
+            (100.25, 700.75),
+        ] {
             let r = g.ray(x, y).unwrap();
             for t in [0.0, 0.3, 1.0] {
                 let p = vp * (r.origin + r.dir * t).extend(1.0);

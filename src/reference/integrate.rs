@@ -101,9 +101,9 @@ fn continuous(h: &[Hit; 4]) -> bool {
     if same_tri {
         return true;
     }
-    let (lo, hi) = h
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), x| (lo.min(x.t), hi.max(x.t)));
+    let (lo, hi) = h.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), x| {
+        (lo.min(x.t), hi.max(x.t))
+    });
     h.iter().all(|x| x.material == h[0].material) && hi - lo <= 1e-3 * lo
 }
 
@@ -126,6 +126,7 @@ impl Integrator {
 
     /// Cells spanned per pixel along x and y, from nine probe rays, and the
     /// triangle all nine hit, if they do.
+    #[allow(clippy::needless_range_loop)]
     fn footprint(&self, qx: i64, qy: i64) -> (f64, f64, Option<Hit>) {
         let mut uv = [[None; 3]; 3];
         let mut first: Option<Hit> = None;
@@ -196,7 +197,13 @@ impl Integrator {
                 }
             }
         }
-        [0, 1].map(|e| if weight[e] > 0.0 { sum[e] / weight[e] } else { self.background })
+        [0, 1].map(|e| {
+            if weight[e] > 0.0 {
+                sum[e] / weight[e]
+            } else {
+                self.background
+            }
+        })
     }
 
     /// Filter weights of `[a, b]` (offsets within pixel `q`) for the pixels
@@ -243,11 +250,9 @@ impl Integrator {
             }
         }
         s.wx.clear();
-        s.wx
-            .extend((0..nx).map(|i| self.w3(f64::from(i) / nxf, f64::from(i + 1) / nxf)));
+        s.wx.extend((0..nx).map(|i| self.w3(f64::from(i) / nxf, f64::from(i + 1) / nxf)));
         s.wy.clear();
-        s.wy
-            .extend((0..ny).map(|j| self.w3(f64::from(j) / nyf, f64::from(j + 1) / nyf)));
+        s.wy.extend((0..ny).map(|j| self.w3(f64::from(j) / nyf, f64::from(j + 1) / nyf)));
         let seed = [e as u64, key(qx), key(qy)];
         for j in 0..ny as usize {
             for i in 0..nx as usize {

@@ -188,7 +188,11 @@ pub fn render_reference(
         sums.iter()
             .zip(&weights)
             .map(|(s, w)| {
-                let v = if w[e] > 0.0 { s[e] / w[e] } else { it.background };
+                let v = if w[e] > 0.0 {
+                    s[e] / w[e]
+                } else {
+                    it.background
+                };
                 v.as_vec4().to_array()
             })
             .collect()

@@ -173,7 +173,8 @@ impl Signal {
                 let (a, b) = (x - x0, y - y0);
                 let (i, j) = (sat(x0), sat(y0));
                 let t = |di: i64, dj: i64| self.texel(i.saturating_add(di), j.saturating_add(dj));
-                (t(0, 0) * (1.0 - a) + t(1, 0) * a) * (1.0 - b) + (t(0, 1) * (1.0 - a) + t(1, 1) * a) * b
+                (t(0, 0) * (1.0 - a) + t(1, 0) * a) * (1.0 - b)
+                    + (t(0, 1) * (1.0 - a) + t(1, 1) * a) * b
             }
         }
     }
@@ -258,30 +259,59 @@ mod tests {
         // Point values are the nearest texel, with repeat wrap.
         let px = |x: u32, y: u32| t.base().texel_linear(x, y).as_dvec4();
         assert_eq!(s.eval(DVec2::new(16.5 / 1024.0, 0.2 / 1024.0)), px(16, 0));
-        assert_eq!(s.eval(DVec2::new(-0.5 / 1024.0, 3.0 + 40.5 / 1024.0)), px(1023, 40));
+        assert_eq!(
+            s.eval(DVec2::new(-0.5 / 1024.0, 3.0 + 40.5 / 1024.0)),
+            px(1023, 40)
+        );
     }
 
     #[test]
     fn exact_integrals_over_quads() {
         let s = checker();
         let c = 1.0 / 64.0; // one block in uv
-        // A quad exactly on one block: its colour.
-        let q = [DVec2::ZERO, DVec2::new(c, 0.0), DVec2::new(c, c), DVec2::new(0.0, c)];
+                            // A quad exactly on one block: its colour.
+        let q = [
+            DVec2::ZERO,
+            DVec2::new(c, 0.0),
+            DVec2::new(c, c),
+            DVec2::new(0.0, c),
+        ];
         assert_eq!(s.integrate(&q), Some(DVec4::ONE));
         // Two blocks side by side (white, red), clockwise order: the mean.
-        let q2 = [DVec2::ZERO, DVec2::new(0.0, c), DVec2::new(2.0 * c, c), DVec2::new(2.0 * c, 0.0)];
+        let q2 = [
+            DVec2::ZERO,
+            DVec2::new(0.0, c),
+            DVec2::new(2.0 * c, c),
+            DVec2::new(2.0 * c, 0.0),
+        ];
         let red = DVec4::new(230.0, 25.0, 75.0, 255.0) / 255.0;
         let m = s.integrate(&q2).unwrap();
-        assert!((m - (DVec4::ONE + red) / 2.0).abs().max_element() < 1e-12, "{m}");
+        assert!(
+            (m - (DVec4::ONE + red) / 2.0).abs().max_element() < 1e-12,
+            "{m}"
+        );
         // A triangle-like sliver (degenerate quad with a repeated vertex) across a
         // block corner: area-weighted by hand. The square [0.5c, 1.5c]² covers
         // blocks (0,0) white, (1,0) red, (0,1) red, (1,1) white a quarter each.
         let h = c / 2.0;
-        let sq = [DVec2::splat(h), DVec2::new(3.0 * h, h), DVec2::splat(3.0 * h), DVec2::new(h, 3.0 * h)];
+        let sq = [
+            DVec2::splat(h),
+            DVec2::new(3.0 * h, h),
+            DVec2::splat(3.0 * h),
+            DVec2::new(h, 3.0 * h),
+        ];
         let m = s.integrate(&sq).unwrap();
-        assert!((m - (DVec4::ONE + red) / 2.0).abs().max_element() < 1e-12, "{m}");
+        assert!(
+            (m - (DVec4::ONE + red) / 2.0).abs().max_element() < 1e-12,
+            "{m}"
+        );
         // Too big a footprint is refused.
-        let big = [DVec2::ZERO, DVec2::new(1.0, 0.0), DVec2::new(1.0, 9.0), DVec2::new(0.0, 9.0)];
+        let big = [
+            DVec2::ZERO,
+            DVec2::new(1.0, 0.0),
+            DVec2::new(1.0, 9.0),
+            DVec2::new(0.0, 9.0),
+        ];
         assert_eq!(s.integrate(&big), None);
     }
 
