@@ -41,6 +41,29 @@ impl PixelFilter {
         }
     }
 
+    /// The 1-D weight density at offset `t` (pixels from the pixel centre):
+    /// [`PixelFilter::weight1d`] is its integral.
+    #[must_use]
+    pub fn density1d(self, t: f64) -> f64 {
+        match self {
+            Self::Box => {
+                if t.abs() <= 0.5 {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            Self::Gaussian => {
+                if t.abs() > TRUNCATE {
+                    0.0
+                } else {
+                    (-t * t / (2.0 * SIGMA * SIGMA)).exp()
+                        / (SIGMA * (2.0 * std::f64::consts::PI).sqrt())
+                }
+            }
+        }
+    }
+
     /// The 1-D weight of the interval `[a, b]` (pixels, relative to the pixel
     /// centre, `a ≤ b`).
     #[must_use]

@@ -92,6 +92,17 @@ fn jitter(key: [u64; 5]) -> (f64, f64) {
     (a, b)
 }
 
+/// Adds colour `v` with weights `scale · wx[dx] · wy[dy]` to the 3x3 target pixels.
+fn add(out: &mut Contribution, e: usize, v: DVec4, wx: &[f64; 3], wy: &[f64; 3], scale: f64) {
+    for (dy, wyv) in wy.iter().enumerate() {
+        for (dx, wxv) in wx.iter().enumerate() {
+            let w = wxv * wyv * scale;
+            out.sum[e][dy * 3 + dx] += v * w;
+            out.weight[e][dy * 3 + dx] += w;
+        }
+    }
+}
+
 /// Whether four corner hits see one continuous surface: the same triangle, or
 /// triangles of one material at nearly the same depth (neighbours across a mesh
 /// edge; an occlusion boundary would jump in depth). Texture seams are caught
@@ -262,23 +273,49 @@ impl Integrator {
                     s.hits[(j + 1) * stride + i + 1],
                     s.hits[(j + 1) * stride + i],
                 ];
-                let value = match c {
-                    [None, None, None, None] => Some(self.background),
-                    [Some(a), Some(b), Some(cc), Some(d)] if continuous(&[a, b, cc, d]) => {
-                        self.signals[a.material].integrate(&[a.uv, b.uv, cc.uv, d.uv])
+                let (wx, wy) = (s.wx[i], s.wy[j]);
+                let done = match c {
+                    [None, None, None, None] => {
+                        add(out, e, self.background, &wx, &wy, 1.0);
+                        true
                     }
-                    _ => None,
-                };
-                if let Some(v) = value {
-                    out.exact += 1;
-                    let (wx, wy) = (s.wx[i], s.wy[j]);
-                    for (dy, wyv) in wy.iter().enumerate() {
-                        for (dx, wxv) in wx.iter().enumerate() {
-                            let w = wxv * wyv;
-                            out.sum[e][dy * 3 + dx] += v * w;
-                            out.weight[e][dy * 3 + dx] += w;
+                    [Some(a), Some(b), Some(cc), Some(d)] if continuous(&[a, b, cc, d]) => {
+                        let quad = [a.uv, b.uv, cc.uv, d.uv];
+                        let sig = &self.signals[a.material];
+                        if self.filter == PixelFilter::Box {
+                            sig.integrate(&quad)
+                                .map(|v| add(out, e, v, &wx, &wy, 1.0))
+                                .is_some()
+                        } else {
+                            // Each constant piece is weighted at its centroid (exact for a
+                            // weight linear over the piece); a stratum of one piece takes
+                            // the filter's exact integral over the stratum.
+                            let ex = ((b.uv - a.uv) + (cc.uv - d.uv)) / 2.0;
+                            let ey = ((d.uv - a.uv) + (cc.uv - b.uv)) / 2.0;
+                            let det = ex.perp_dot(ey);
+                            let mid = (a.uv + b.uv + cc.uv + d.uv) / 4.0;
+                            let area = 1.0 / (nxf * nyf);
+                            let f = self.filter;
+                            sig.pieces(&quad, |v, frac, cen| {
+                                if frac >= 1.0 || det == 0.0 || !det.is_finite() {
+                                    add(out, e, v, &wx, &wy, frac);
+                                    return;
+                                }
+                                let r = cen - mid;
+                                let lx = (0.5 + r.perp_dot(ey) / det).clamp(0.0, 1.0);
+                                let ly = (0.5 + ex.perp_dot(r) / det).clamp(0.0, 1.0);
+                                let x = (i as f64 + lx) / nxf;
+                                let y = (j as f64 + ly) / nyf;
+                                let gx = [-1.0, 0.0, 1.0].map(|dd| f.density1d(x - 0.5 - dd));
+                                let gy = [-1.0, 0.0, 1.0].map(|dd| f.density1d(y - 0.5 - dd));
+                                add(out, e, v, &gx, &gy, frac * area);
+                            })
                         }
                     }
+                    _ => false,
+                };
+                if done {
+                    out.exact += 1;
                     continue;
                 }
                 out.sampled += 1;
@@ -298,14 +335,7 @@ impl Integrator {
                         let x = x0 + (x1 - x0) * ja;
                         let y = y0 + (y1 - y0) * jb;
                         let v = self.shade(self.hit_in(fx + x, fy + y, inside));
-                        let (wx, wy) = (self.w3(x0, x1), self.w3(y0, y1));
-                        for (dy, wyv) in wy.iter().enumerate() {
-                            for (dx, wxv) in wx.iter().enumerate() {
-                                let w = wxv * wyv;
-                                out.sum[e][dy * 3 + dx] += v * w;
-                                out.weight[e][dy * 3 + dx] += w;
-                            }
-                        }
+                        add(out, e, v, &self.w3(x0, x1), &self.w3(y0, y1), 1.0);
                     }
                 }
             }

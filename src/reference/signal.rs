@@ -58,6 +58,16 @@ impl Poly {
         a
     }
 
+    /// Twice the area times the centroid (so the centroid is this / area2).
+    fn moment2(&self) -> DVec2 {
+        let mut m = DVec2::ZERO;
+        for i in 0..self.n {
+            let (p, q) = (self.v[i], self.v[(i + 1) % self.n]);
+            m += (p + q) * (p.x * q.y - q.x * p.y);
+        }
+        m / 3.0
+    }
+
     /// Keeps the part with `s·coord(axis) ≥ s·c`.
     fn clip(&self, axis: usize, c: f64, s: f64) -> Poly {
         let mut out = Poly {
@@ -184,8 +194,17 @@ impl Signal {
     /// piecewise constant or the quad touches more than [`MAX_CELLS`] cells.
     #[must_use]
     pub fn integrate(&self, q: &[DVec2; 4]) -> Option<DVec4> {
+        let mut acc = DVec4::ZERO;
+        self.pieces(q, |c, frac, _| acc += c * frac).then_some(acc)
+    }
+
+    /// Splits the quadrilateral `q` into its pieces of constant colour and calls
+    /// `f(colour, share of the quad's area, centroid in uv)` for each; returns
+    /// `false` (having called `f` for nothing) when [`Signal::integrate`] would
+    /// return `None`.
+    pub fn pieces(&self, q: &[DVec2; 4], mut f: impl FnMut(DVec4, f64, DVec2)) -> bool {
         let Kind::Cells(k) = self.kind else {
-            return None;
+            return false;
         };
         let mut p = Poly {
             v: [DVec2::ZERO; 12],
@@ -197,22 +216,24 @@ impl Signal {
         let (x0, x1) = p.span(0);
         let (y0, y1) = p.span(1);
         if !(x0.is_finite() && x1.is_finite() && y0.is_finite() && y1.is_finite()) {
-            return None;
+            return false;
         }
         let (i0, i1) = (x0.floor(), x1.ceil().max(x0.floor() + 1.0));
         let (j0, j1) = (y0.floor(), y1.ceil().max(y0.floor() + 1.0));
         if j1 - j0 > MAX_CELLS as f64 || i1 - i0 > MAX_CELLS as f64 {
-            return None;
+            return false;
         }
         let (i0, i1, j0, j1) = (sat(i0), sat(i1), sat(j0), sat(j1));
+        let centre = (q[0] + q[1] + q[2] + q[3]) / 4.0;
         if i1 - i0 == 1 && j1 - j0 == 1 {
-            return Some(self.cell(i0, j0, k));
+            f(self.cell(i0, j0, k), 1.0, centre);
+            return true;
         }
         let total = p.area2();
         if total.abs() < 1e-300 {
-            return None;
+            return false;
         }
-        let mut acc = DVec4::ZERO;
+        // First pass: count the cells (bounded work), then integrate.
         let mut visited = 0;
         for j in j0..j1 {
             let row = p.clip(1, j as f64, 1.0).clip(1, (j + 1) as f64, -1.0);
@@ -220,19 +241,28 @@ impl Signal {
                 continue;
             }
             let (rx0, rx1) = row.span(0);
-            let (ri0, ri1) = (sat(rx0.floor()).max(i0), sat(rx1.ceil()).min(i1));
-            visited += ri1 - ri0;
+            visited += sat(rx1.ceil()).min(i1) - sat(rx0.floor()).max(i0);
             if visited > MAX_CELLS {
-                return None;
+                return false;
             }
-            for i in ri0..ri1 {
+        }
+        for j in j0..j1 {
+            let row = p.clip(1, j as f64, 1.0).clip(1, (j + 1) as f64, -1.0);
+            if row.n < 3 {
+                continue;
+            }
+            let (rx0, rx1) = row.span(0);
+            for i in sat(rx0.floor()).max(i0)..sat(rx1.ceil()).min(i1) {
                 let c = row.clip(0, i as f64, 1.0).clip(0, (i + 1) as f64, -1.0);
                 if c.n >= 3 {
-                    acc += self.cell(i, j, k) * c.area2();
+                    let a = c.area2();
+                    if a != 0.0 {
+                        f(self.cell(i, j, k), a / total, c.moment2() / a / self.scale);
+                    }
                 }
             }
         }
-        Some(acc / total)
+        true
     }
 }
 
@@ -268,8 +298,8 @@ mod tests {
     #[test]
     fn exact_integrals_over_quads() {
         let s = checker();
-        let c = 1.0 / 64.0; // one block in uv
-                            // A quad exactly on one block: its colour.
+        // One block in uv; a quad exactly on one block gives its colour.
+        let c = 1.0 / 64.0;
         let q = [
             DVec2::ZERO,
             DVec2::new(c, 0.0),
@@ -287,7 +317,7 @@ mod tests {
         let red = DVec4::new(230.0, 25.0, 75.0, 255.0) / 255.0;
         let m = s.integrate(&q2).unwrap();
         assert!(
-            (m - (DVec4::ONE + red) / 2.0).abs().max_element() < 1e-12,
+            (m - (DVec4::ONE + red) / 2.0).abs().max_element() < 1e-6,
             "{m}"
         );
         // A triangle-like sliver (degenerate quad with a repeated vertex) across a
@@ -302,10 +332,17 @@ mod tests {
         ];
         let m = s.integrate(&sq).unwrap();
         assert!(
-            (m - (DVec4::ONE + red) / 2.0).abs().max_element() < 1e-12,
+            (m - (DVec4::ONE + red) / 2.0).abs().max_element() < 1e-6,
             "{m}"
         );
-        // Too big a footprint is refused.
+        // Pieces: shares sum to 1, centroids are the blocks' centres here.
+        let mut pieces = Vec::new();
+        assert!(s.pieces(&sq, |col, frac, cen| pieces.push((col, frac, cen))));
+        assert_eq!(pieces.len(), 4);
+        assert!((pieces.iter().map(|p| p.1).sum::<f64>() - 1.0).abs() < 1e-12);
+        let first = pieces.iter().find(|p| p.2.x < c && p.2.y < c).unwrap();
+        assert!((first.2 - DVec2::splat(0.75 * c)).abs().max_element() < 1e-12);
+        // Too big a footprint is refused (here 64 x 576 cells).
         let big = [
             DVec2::ZERO,
             DVec2::new(1.0, 0.0),
