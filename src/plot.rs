@@ -244,11 +244,13 @@ pub fn plot(points: &[Point], spec: &PlotSpec) -> Result<RgbaImage, CanvasError>
         }
         boxes.push((x - 8.0, y - 8.0, x + 8.0, y + 8.0));
     }
+    // Keep labels off the legend (drawn below, at the right).
+    boxes.push((RIGHT + 35.0, TOP - 10.0, f64::from(W), TOP + 380.0));
     let overlaps = |b: (f64, f64, f64, f64), all: &[(f64, f64, f64, f64)]| {
         all.iter()
             .any(|o| b.0 < o.2 && o.0 < b.2 && b.1 < o.3 && o.1 < b.3)
             || b.0 < LEFT
-            || b.2 > RIGHT + 300.0
+            || b.2 > f64::from(W) - 4.0
             || b.1 < TOP - 10.0
             || b.3 > BOTTOM
     };
