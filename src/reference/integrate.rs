@@ -38,6 +38,10 @@ pub const N_MAX: u32 = 128;
 /// integration costs the cells a stratum touches plus its perimeter, so strata
 /// may be large; their number is what bounds the density approximation).
 pub const TARGET_CELLS: f64 = 8.0;
+/// Largest mismatch (texture cells) between a corner's `uv` and the one the
+/// neighbouring triangle's plane extrapolates, for a mesh edge to count as
+/// continuous.
+pub const UV_TOLERANCE: f64 = 0.05;
 /// Point samples per axis in a stratum that a geometric edge crosses.
 pub const M_EDGE: u32 = 8;
 /// Point samples per axis in a stratum whose texture cannot be integrated.
@@ -217,6 +221,36 @@ impl Integrator {
         })
     }
 
+    /// Whether corners on other triangles than the first corner's get (nearly)
+    /// the texture coordinates the first triangle's plane extrapolates there: a
+    /// mesh edge with a continuous `uv` map. Fails at `uv` seams (such as the
+    /// duplicated pole vertices of a UV sphere), which are then point-sampled.
+    fn same_uv_map(
+        &self,
+        h: &[Hit; 4],
+        fx: f64,
+        fy: f64,
+        (i, j): (usize, usize),
+        (nxf, nyf): (f64, f64),
+    ) -> bool {
+        if h.iter().all(|x| x.tri == h[0].tri) {
+            return true;
+        }
+        let cells = self.signals[h[0].material].cells_per_uv();
+        let corners = [(0, 0), (1, 0), (1, 1), (0, 1)];
+        h.iter().zip(corners).all(|(x, (di, dj))| {
+            if x.tri == h[0].tri {
+                return true;
+            }
+            let px = fx + (i + di) as f64 / nxf;
+            let py = fy + (j + dj) as f64 / nyf;
+            self.rays
+                .ray(px, py)
+                .and_then(|r| self.bvh.uv_on_plane(h[0].tri, &r))
+                .is_some_and(|uv| ((uv - x.uv) * cells).abs().max_element() < UV_TOLERANCE)
+        })
+    }
+
     /// Filter weights of `[a, b]` (offsets within pixel `q`) for the pixels
     /// `q − 1`, `q`, `q + 1` along one axis.
     fn w3(&self, a: f64, b: f64) -> [f64; 3] {
@@ -279,7 +313,10 @@ impl Integrator {
                         add(out, e, self.background, &wx, &wy, 1.0);
                         true
                     }
-                    [Some(a), Some(b), Some(cc), Some(d)] if continuous(&[a, b, cc, d]) => {
+                    [Some(a), Some(b), Some(cc), Some(d)]
+                        if continuous(&[a, b, cc, d])
+                            && self.same_uv_map(&[a, b, cc, d], fx, fy, (i, j), (nxf, nyf)) =>
+                    {
                         let quad = [a.uv, b.uv, cc.uv, d.uv];
                         let sig = &self.signals[a.material];
                         if self.filter == PixelFilter::Box {
