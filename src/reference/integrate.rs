@@ -107,19 +107,10 @@ fn add(out: &mut Contribution, e: usize, v: DVec4, wx: &[f64; 3], wy: &[f64; 3],
     }
 }
 
-/// Whether four corner hits see one continuous surface: the same triangle, or
-/// triangles of one material at nearly the same depth (neighbours across a mesh
-/// edge; an occlusion boundary would jump in depth). Texture seams are caught
-/// later: their quads span too many cells to be integrated.
+/// Whether four corner hits may see one continuous surface: all on one
+/// material (the `uv` check [`Integrator::same_uv_map`] decides the rest).
 fn continuous(h: &[Hit; 4]) -> bool {
-    let same_tri = h.iter().all(|x| x.tri == h[0].tri);
-    if same_tri {
-        return true;
-    }
-    let (lo, hi) = h.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), x| {
-        (lo.min(x.t), hi.max(x.t))
-    });
-    h.iter().all(|x| x.material == h[0].material) && hi - lo <= 1e-3 * lo
+    h.iter().all(|x| x.material == h[0].material)
 }
 
 #[allow(clippy::cast_sign_loss)]
