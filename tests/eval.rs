@@ -370,4 +370,19 @@ fn reference_cli_rejects_bad_input_without_output() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(!png.exists());
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_texrast"))
+        .args([
+            "reference",
+            "--width",
+            "16384",
+            "--height",
+            "16384",
+            "--out",
+        ])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("too large"));
+    assert!(!png.exists());
 }

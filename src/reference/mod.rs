@@ -28,6 +28,9 @@ pub use filter::PixelFilter;
 use integrate::{Contribution, Integrator, Scratch};
 use signal::Signal;
 
+/// Most pixels a reference may have (about 130 bytes each while rendering).
+pub const MAX_PIXELS: u64 = 1 << 26;
+
 /// Default minimum strata per pixel and estimate (8 x 8).
 pub const DEFAULT_SPP: u32 = 64;
 
@@ -59,6 +62,16 @@ pub enum ReferenceError {
     /// The scene is not drawable (size, indices, materials).
     #[error(transparent)]
     Scene(#[from] scenes::SceneError),
+    /// The image has more pixels than the reference keeps in memory.
+    #[error("{width}x{height} is too large for the reference (at most {max} pixels)")]
+    TooLarge {
+        /// Width.
+        width: u32,
+        /// Height.
+        height: u32,
+        /// Pixel limit.
+        max: u64,
+    },
     /// `spp` is zero or above the per-pixel limit.
     #[error("--spp must be between 1 and {max}, got {got}")]
     Spp {
@@ -116,6 +129,13 @@ pub fn to_u8(v: f32) -> u8 {
 /// [`ReferenceError`] for an invalid scene or `spp`.
 pub fn integrator(scene: &Scene, opts: &ReferenceOptions) -> Result<Integrator, ReferenceError> {
     scene.validate()?;
+    if u64::from(scene.width) * u64::from(scene.height) > MAX_PIXELS {
+        return Err(ReferenceError::TooLarge {
+            width: scene.width,
+            height: scene.height,
+            max: MAX_PIXELS,
+        });
+    }
     let max = integrate::N_MAX * integrate::N_MAX;
     if opts.spp == 0 || opts.spp > max {
         return Err(ReferenceError::Spp { got: opts.spp, max });
