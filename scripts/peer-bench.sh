@@ -12,7 +12,9 @@ OUT=${OUT:-/tmp/texrast-peer-bench}
 mkdir -p "$OUT"
 cargo build --release --quiet
 python3 "$PEERS/llvmpipe_bench.py" --out "$OUT" --threads 2 --repeat 1 >"$OUT/llvmpipe.log"
-./target/release/texrast bench --threads 2 --frames 30 --warmup 5 --json "$OUT/texrast.json" >"$OUT/texrast.md"
+./target/release/texrast bench --threads 2 --frames 30 --warmup 5 \
+    --filters nearest,bilinear,trilinear,aniso,feline,ewa --max-aniso 16 \
+    --json "$OUT/texrast.json" >"$OUT/texrast.md"
 python3 - "$OUT" <<'PY'
 import json, statistics, sys
 out = sys.argv[1]
@@ -25,8 +27,10 @@ def peer_ms(scene, filt):
     return statistics.median(meds) if meds else None
 print("| scene | filter | llvmpipe ms | texrast ms | texrast / llvmpipe |")
 print("|---|---|---|---|---|")
+# texrast's anisotropic filters (max anisotropy 16) are compared with llvmpipe's aniso16.
+PEER_FILTER = {"aniso": "aniso16", "feline": "aniso16", "ewa": "aniso16"}
 for r in ours:
-    p = peer_ms("mesh" if r["scene"] == "sphere" else r["scene"], r["filter"])
+    p = peer_ms("mesh" if r["scene"] == "sphere" else r["scene"], PEER_FILTER.get(r["filter"], r["filter"]))
     ratio = f"{r['median_ms'] / p:.2f}" if p else "-"
     print(f"| {r['scene']} | {r['filter']} | {f'{p:.2f}' if p else '-'} | {r['median_ms']:.2f} | {ratio} |")
 PY
