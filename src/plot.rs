@@ -58,6 +58,8 @@ pub fn group_colour(group: &str) -> Rgba<u8> {
         "aniso" => Rgba([30, 150, 60, 255]),
         "feline" => Rgba([140, 60, 170, 255]),
         "ewa" => Rgba([235, 130, 20, 255]),
+        "ssaa" => Rgba([200, 40, 120, 255]),
+        "msaa" => Rgba([90, 90, 200, 255]),
         _ => Rgba([0, 160, 170, 255]),
     }
 }

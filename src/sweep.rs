@@ -24,13 +24,37 @@ use crate::bench::median_ms;
 use crate::metrics::{metrics, Image, Metrics, Region};
 use crate::render::{render_scene, FilterChoice, RenderError, RenderOptions};
 
-/// Settings beyond the texture filter. Anti-aliasing modes go here when the
-/// renderer has them (e.g. `Ssaa { factor, jitter, resolve }`, `Msaa(n)`).
+/// Settings beyond the texture filter: anti-aliasing.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Variant {
     /// One sample per pixel.
     Plain,
+    /// K×K supersampling on a grid jittered by `jitter` (1 = stratified), resolved
+    /// with `resolve` (`box` or `mitchell`: B = C = 1/3).
+    Ssaa {
+        /// Samples per axis.
+        k: u32,
+        /// Jitter in [0, 1].
+        jitter: f32,
+        /// Resolve filter name.
+        resolve: &'static str,
+    },
+    /// N-sample MSAA at the standard positions, resolved with `resolve`.
+    Msaa {
+        /// Samples per pixel.
+        n: u32,
+        /// Resolve filter name.
+        resolve: &'static str,
+    },
+}
+
+/// The resolve kernel of a sweep resolve name.
+fn resolve_kernel(name: &str) -> texunit::Kernel1d {
+    match name {
+        "mitchell" => texunit::Kernel1d::mitchell_default(),
+        _ => texunit::Kernel1d::Box { radius: 0.5 },
+    }
 }
 
 /// One point of the sweep.
@@ -91,6 +115,23 @@ impl Config {
         }
     }
 
+    /// This configuration with anti-aliasing `variant` (label and group follow).
+    fn with_variant(mut self, variant: Variant) -> Self {
+        match variant {
+            Variant::Plain => {}
+            Variant::Ssaa { k, jitter, resolve } => {
+                self.label = format!("{}+ssaa{k}j{jitter}/{resolve}", self.label);
+                self.group = "ssaa";
+            }
+            Variant::Msaa { n, resolve } => {
+                self.label = format!("{}+msaa{n}/{resolve}", self.label);
+                self.group = "msaa";
+            }
+        }
+        self.variant = variant;
+        self
+    }
+
     /// The render options of this configuration.
     #[must_use]
     pub fn apply(&self, base: &RenderOptions) -> RenderOptions {
@@ -100,8 +141,29 @@ impl Config {
             lod: self.lod,
             ..*base
         };
+        use rasterizer::aa::{AaMode, AaSettings};
+        use rasterizer::positions::SamplePattern;
+        let aa = |mode, pattern, resolve: &str| AaSettings {
+            mode,
+            pattern,
+            seed: 1,
+            kernel: resolve_kernel(resolve),
+            ..AaSettings::default()
+        };
         match self.variant {
             Variant::Plain => o,
+            Variant::Ssaa { k, jitter, resolve } => RenderOptions {
+                aa: aa(AaMode::Ssaa { k }, SamplePattern::Grid { jitter }, resolve),
+                ..o
+            },
+            Variant::Msaa { n, resolve } => RenderOptions {
+                aa: aa(
+                    AaMode::Msaa { n },
+                    SamplePattern::Grid { jitter: 0.0 },
+                    resolve,
+                ),
+                ..o
+            },
         }
     }
 }
@@ -130,6 +192,28 @@ pub fn configs(quick: bool) -> Vec<Config> {
         v.push(Config::new(F::Feline, a, len));
     }
     v.push(Config::new(F::Ewa, 16.0, len));
+    // Anti-aliasing on top of trilinear: SSAA 2 and 4, stratified (jitter 1), box and
+    // Mitchell resolves, and MSAA 4 (full sweep only: SSAA 4 is 16 samples a pixel).
+    let ssaa: &[u32] = if quick { &[2] } else { &[2, 4] };
+    for &k in ssaa {
+        for resolve in ["box", "mitchell"] {
+            v.push(
+                Config::new(F::Trilinear, 1.0, len).with_variant(Variant::Ssaa {
+                    k,
+                    jitter: 1.0,
+                    resolve,
+                }),
+            );
+        }
+    }
+    if !quick {
+        v.push(
+            Config::new(F::Trilinear, 1.0, len).with_variant(Variant::Msaa {
+                n: 4,
+                resolve: "box",
+            }),
+        );
+    }
     for lod in [LodFormula::Exact, LodFormula::MaxAbs] {
         for (f, a) in [(F::Trilinear, 1.0), (F::Aniso, 16.0), (F::Feline, 16.0)] {
             v.push(Config::new(f, a, lod));

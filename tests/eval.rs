@@ -327,11 +327,23 @@ fn quick_sweep_writes_sane_results() {
             (0.0..=1.0).contains(&ssim) && (0.0..=1.0).contains(&flip),
             "{r:?}"
         );
-        assert_eq!(
-            field(&header, r, "pixels_covered"),
-            field(&header, &rows[0], "pixels_covered")
-        );
+        // Anti-aliased rows (`+ssaa…`, `+msaa…`) count covered samples.
+        if !r[0].contains('+') {
+            assert_eq!(
+                field(&header, r, "pixels_covered"),
+                field(&header, &rows[0], "pixels_covered")
+            );
+        }
     }
+    // Supersampling trilinear 2x2 (stratified, box resolve) lowers its error, and
+    // covers about four samples per pixel (jittered samples move across the edges).
+    assert!(rmse("trilinear+ssaa2j1/box") < rmse("trilinear"), "{csv}");
+    let samples = field(&header, row("trilinear+ssaa2j1/box"), "pixels_covered");
+    let pixels = field(&header, row("trilinear"), "pixels_covered");
+    assert!(
+        (samples / (4.0 * pixels) - 1.0).abs() < 0.01,
+        "{samples} vs {pixels}"
+    );
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("results.json")).unwrap()).unwrap();
     assert_eq!(json["rows"].as_array().unwrap().len(), rows.len());
