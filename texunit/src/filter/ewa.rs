@@ -9,11 +9,13 @@
 //!    blurs, never shortens the major one);
 //! 2. `lambda = log2(b)` (plus bias, clamped), levels by the sampler's mipmap mode
 //!    (two levels blended for `LINEAR`);
-//! 3. per level, the ellipse in that level's texels, convolved with a unit-variance
-//!    reconstruction Gaussian (Heckbert's "higher quality" variant: the covariance gets
-//!    `+ I`, so the ellipse always covers at least one texel);
+//! 3. per level, the ellipse in that level's texels, convolved with a small
+//!    reconstruction Gaussian (Heckbert's "higher quality" variant adds `I` to the
+//!    covariance; we add [`RECONSTRUCTION`]` · I`, enough for the ellipse to always
+//!    hold a texel centre, and much less blur on the minor axis);
 //! 4. per lane, texels `(i, j)` with elliptical radius `r^2 = Q(i + 1/2 - u, j + 1/2 - v)
-//!    < 1` weigh `W(r^2) = (exp(-2 r^2) - exp(-2)) / (1 - exp(-2))`, from a
+//!    < E^2` (`E` = [`EXTENT`] = 1.5: the Gaussian σ = 1/2 pixel cut at 3 σ) weigh
+//!    `W(r^2) = (exp(-2 r^2) - exp(-2 E^2)) / (1 - exp(-2 E^2))`, from a
 //!    [`WEIGHT_TABLE_SIZE`]-entry table; the result is `sum W texel / sum W` (in `f64`).
 //!
 //! Cost: each texel read is counted as a fetch; the bilinear unit is charged one tap
@@ -44,26 +46,47 @@ use crate::unorm::texel_to_vec4_raw;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct EwaKernel;
 
-/// Entries of the Gaussian weight table, indexed by `floor(r^2 * size)`.
+/// Entries of the Gaussian weight table, indexed by `floor(r^2 / EXTENT^2 * size)`.
 pub const WEIGHT_TABLE_SIZE: usize = 256;
+
+/// Where the Gaussian is cut, in elliptical radii (1 = the image of one pixel step):
+/// the weight `exp(-2 r^2)` is a Gaussian of standard deviation 1/2 pixel, cut at
+/// `r = 1.5`, i.e. 3 σ: the pixel filter of a Gaussian-filtered ground truth
+/// (σ = 0.5 px truncated at 1.5 px). Heckbert's and pbrt's cut at `r = 1` (2 σ) drops
+/// 14 % of the Gaussian's mass: on `plane` against that ground truth it measured
+/// 32.8 dB, against 35.0 dB with this cut (and 38.8 dB with [`RECONSTRUCTION`] = 1/4
+/// instead of Heckbert's 1).
+pub const EXTENT: f32 = 1.5;
+
+/// The reconstruction filter's covariance added to the footprint's, in texels² of the
+/// level (Heckbert's "higher quality" EWA adds 1). With the cut at [`EXTENT`], any
+/// ellipse then reaches at least `EXTENT * sqrt(RECONSTRUCTION)` texels from its centre,
+/// and since every point is within `sqrt(1/2)` of a texel centre, `RECONSTRUCTION >=
+/// 1/2 / EXTENT^2` guarantees a non-empty loop.
+pub const RECONSTRUCTION: f64 = 0.25;
+
+/// `EXTENT^2`: texels with `Q < EXTENT2` are inside.
+const EXTENT2: f32 = EXTENT * EXTENT;
 
 /// Half-width limit of the texel loop's bounding box, texels per side.
 pub const MAX_RADIUS: f32 = 64.0;
 
-/// `W(r^2)` at the centre of each table bin: `1` at the centre, `0` at the edge.
+/// `W(r^2) = (exp(-2 r^2) - exp(-2 E^2)) / (1 - exp(-2 E^2))`, `E` = [`EXTENT`], at the
+/// centre of each table bin: `1` at the centre, `0` at the cut.
 #[must_use]
 pub fn weight_table() -> &'static [f32; WEIGHT_TABLE_SIZE] {
     static T: OnceLock<[f32; WEIGHT_TABLE_SIZE]> = OnceLock::new();
     T.get_or_init(|| {
-        let e2 = (-2.0f64).exp();
+        let e2 = f64::from(EXTENT2);
+        let edge = (-2.0 * e2).exp();
         core::array::from_fn(|i| {
-            let r2 = (i as f64 + 0.5) / WEIGHT_TABLE_SIZE as f64;
-            (((-2.0 * r2).exp() - e2) / (1.0 - e2)) as f32
+            let r2 = (i as f64 + 0.5) / WEIGHT_TABLE_SIZE as f64 * e2;
+            (((-2.0 * r2).exp() - edge) / (1.0 - edge)) as f32
         })
     })
 }
 
-/// The conic of one level: `Q(x, y) = A x^2 + B x y + C y^2`, inside for `Q < 1`, and
+/// The conic of one level: `Q(x, y) = A x^2 + B x y + C y^2`, inside for `Q < EXTENT^2`, and
 /// its bounding box half-widths.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Conic {
@@ -115,16 +138,16 @@ pub fn ewa_plan(j: &Jacobian, max_aniso: f32) -> EwaPlan {
 /// Step 3: the conic of the plan on a level scaled by `(sx, sy)` from the base level.
 #[must_use]
 pub fn level_conic(plan: &EwaPlan, sx: f64, sy: f64) -> Conic {
-    let xx = plan.cov[0] * sx * sx + 1.0;
+    let xx = plan.cov[0] * sx * sx + RECONSTRUCTION;
     let xy = plan.cov[1] * sx * sy;
-    let yy = plan.cov[2] * sy * sy + 1.0;
+    let yy = plan.cov[2] * sy * sy + RECONSTRUCTION;
     let det = (xx * yy - xy * xy).max(1e-12);
     Conic {
         a: (yy / det) as f32,
         b: (-2.0 * xy / det) as f32,
         c: (xx / det) as f32,
-        du: (xx.sqrt() as f32).min(MAX_RADIUS),
-        dv: (yy.sqrt() as f32).min(MAX_RADIUS),
+        du: (xx.sqrt() as f32 * EXTENT).min(MAX_RADIUS),
+        dv: (yy.sqrt() as f32 * EXTENT).min(MAX_RADIUS),
     }
 }
 
@@ -156,8 +179,9 @@ fn ewa_lane(
         for x in x0..=x1 {
             let dx = (x as f64 - f64::from(u)) as f32;
             let q = k.a * dx * dx + k.b * dx * dy + k.c * dy * dy;
-            if q < 1.0 {
-                let w = table[((q * WEIGHT_TABLE_SIZE as f32) as usize).min(WEIGHT_TABLE_SIZE - 1)];
+            if q < EXTENT2 {
+                let bin = (q * (WEIGHT_TABLE_SIZE as f32 / EXTENT2)) as usize;
+                let w = table[bin.min(WEIGHT_TABLE_SIZE - 1)];
                 let tx = ax.wrap(sampler.wrap_s, x);
                 acc += fetch(tx, ty).as_dvec4() * f64::from(w);
                 total += f64::from(w);
@@ -266,9 +290,11 @@ mod tests {
         assert!((t[0] - 1.0).abs() < 0.01 && t[0] < 1.0);
         assert!(t[WEIGHT_TABLE_SIZE - 1] > 0.0 && t[WEIGHT_TABLE_SIZE - 1] < 0.005);
         assert!(t.windows(2).all(|w| w[0] > w[1]));
-        // Bin centre r² = 0.5 + 1/512: (e^-1.0039 - e^-2) / (1 - e^-2).
-        let r2 = 0.5 + 0.5 / 256.0;
-        let want = ((-2.0f64 * r2).exp() - (-2.0f64).exp()) / (1.0 - (-2.0f64).exp());
+        // Bin 128's centre is r² = (128.5 / 256) · 2.25; the weight is normalised to the
+        // cut at r² = 2.25.
+        let r2 = 128.5 / 256.0 * 2.25;
+        let edge = (-2.0f64 * 2.25).exp();
+        let want = ((-2.0f64 * r2).exp() - edge) / (1.0 - edge);
         assert!((f64::from(t[128]) - want).abs() < 1e-7);
     }
 
@@ -302,13 +328,17 @@ mod tests {
         );
         assert!((p.cov[2] - 4.0).abs() < 1e-9);
         assert_eq!(p.lambda_base, 1.0);
-        // Conic at level 1 (scale 1/2): cov diag(16 + 1, 1 + 1) -> A = 1/17, C = 1/2.
+        // Conic at level 1 (scale 1/2): cov diag(16 + 1/4, 1 + 1/4) -> A = 4/65, C = 4/5;
+        // the box reaches 1.5 radii.
         let k = level_conic(&p, 0.5, 0.5);
-        assert!((k.a - 1.0 / 17.0).abs() < 1e-7 && k.b.abs() < 1e-7 && (k.c - 0.5).abs() < 1e-7);
-        assert!((k.du - 17f32.sqrt()).abs() < 1e-5 && (k.dv - 2f32.sqrt()).abs() < 1e-5);
-        // Zero Jacobian: unit circle after the + I.
+        assert!((k.a - 4.0 / 65.0).abs() < 1e-7 && k.b.abs() < 1e-7 && (k.c - 0.8).abs() < 1e-7);
+        assert!((k.du - 1.5 * 16.25f32.sqrt()).abs() < 1e-5);
+        assert!((k.dv - 1.5 * 1.25f32.sqrt()).abs() < 1e-5);
+        // Zero Jacobian: the reconstruction filter alone, radius sqrt(1/4) = 1/2 texel,
+        // cut at 0.75 texel: every point is within sqrt(1/2) < 0.75 of a texel centre.
         let p = ewa_plan(&Jacobian::default(), 16.0);
         let k = level_conic(&p, 1.0, 1.0);
-        assert_eq!((k.a, k.b, k.c), (1.0, 0.0, 1.0));
+        assert_eq!((k.a, k.b, k.c), (4.0, 0.0, 4.0));
+        assert!(EXTENT * (RECONSTRUCTION as f32).sqrt() > 0.5f32.sqrt());
     }
 }
