@@ -102,9 +102,9 @@ struct RenderArgs {
     #[arg(long, default_value_t = 1080, value_parser = clap::value_parser!(u32).range(1..=16384))]
     height: u32,
     /// Texture filter (given: wins over the scene's filter). The default, Feline at
-    /// --max-aniso 16, has the lowest error of every filter against the Gaussian-filtered
-    /// ground truth of `plane` (35.4 dB PSNR, FLIP 0.044), at 12.6 modelled
-    /// texture-unit cycles per pixel (EWA: 12.9, and 32.8 dB).
+    /// --max-aniso 16, has the best error per cost against the Gaussian-filtered ground
+    /// truth of `plane`: 35.4 dB PSNR (FLIP 0.044) at 12.6 modelled texture-unit cycles
+    /// per pixel; only EWA is better (38.8 dB), at 22.7 cycles and about 7x the time.
     #[arg(long, value_enum, default_value_t = FilterChoice::Feline)]
     filter: FilterChoice,
     #[command(flatten)]
