@@ -212,7 +212,7 @@ pub fn render_scene_with_progress(
     let samplers: Vec<Sampler> = scene
         .materials
         .iter()
-        .map(|m| opts.filter.sampler(opts.wrap.unwrap_or(m.wrap), opts))
+        .map(|m| material_sampler(m, opts))
         .collect();
     // The pipeline and the counters are chosen once per frame; each combination is its
     // own monomorphised pipeline. All materials share the filter preset, so they share
@@ -263,6 +263,37 @@ pub fn render_scene_with_progress(
     };
     r.levels_built = textures.iter().map(|t| t.levels_built()).sum();
     Ok(r)
+}
+
+/// The sampler of material `m`: the frame's filter preset and texture options, refined
+/// by the material's own per-axis wraps, border colour, LOD clamps, base level and
+/// precision bits (a `--wrap` flag wins over the material's wraps).
+fn material_sampler(m: &scenes::Material, opts: &RenderOptions) -> Sampler {
+    let st = &m.sampler;
+    let mut s = opts.filter.sampler(opts.wrap.unwrap_or(m.wrap), opts);
+    if opts.wrap.is_none() {
+        s.wrap_s = st.wrap_s().to_texunit();
+        s.wrap_t = st.wrap_t().to_texunit();
+    }
+    if let Some(c) = st.border_color {
+        s.border = texunit::BorderColor::Custom(c.rgba());
+    }
+    if let Some(v) = st.min_lod {
+        s.min_lod = v;
+    }
+    if let Some(v) = st.max_lod {
+        s.max_lod = v;
+    }
+    if let Some(v) = st.base_level {
+        s.base_level = v;
+    }
+    if let Some(v) = st.sub_texel_bits {
+        s.sub_texel_bits = v;
+    }
+    if let Some(v) = st.mipmap_bits {
+        s.mipmap_bits = v;
+    }
+    s
 }
 
 /// What one frame renders.

@@ -169,31 +169,6 @@ pub fn unapplied_settings(scene: &Scene) -> Vec<String> {
             ));
         }
     }
-    for m in &scene.materials {
-        let s = &m.sampler;
-        if s.wrap_s() != s.wrap_t() {
-            out.push(format!(
-                "material {:?}: separate wrap_s/wrap_t are not applied by this build (wrap_s is used for both)",
-                m.name
-            ));
-        }
-        let unsupported = [
-            ("border_color", s.border_color.is_some()),
-            ("min_lod", s.min_lod.is_some()),
-            ("max_lod", s.max_lod.is_some()),
-            ("base_level", s.base_level.is_some()),
-            ("sub_texel_bits", s.sub_texel_bits.is_some()),
-            ("mipmap_bits", s.mipmap_bits.is_some()),
-        ];
-        for (name, set) in unsupported {
-            if set {
-                out.push(format!(
-                    "material {:?}: sampler.{name} is not applied by this build",
-                    m.name
-                ));
-            }
-        }
-    }
     out
 }
 

@@ -456,3 +456,28 @@ fn scene_anti_aliasing_applies_and_a_typed_mode_replaces_it() {
     let aa = v["aa"].as_str().unwrap_or_default().to_owned();
     assert!(aa.starts_with("ssaa2/") && aa.contains("lanczos"), "{aa}");
 }
+
+#[test]
+fn per_material_sampler_settings_reach_the_texture_unit() {
+    // A plane whose uv runs 0..3 (uv_scale), clamped to the border on both axes: the
+    // texture (a solid colour) covers a third of each axis, the rest is the border.
+    let d = Dir::new();
+    let scene = d.write(
+        "border.toml",
+        "[render]\nwidth = 96\nheight = 96\ncull = \"none\"\n\
+         [camera]\neye = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y = 60.0\n\
+         [materials.m]\nprocedural = { kind = \"solid\", color = [1.0, 0.0, 0.0, 1.0] }\n\
+         [materials.m.sampler]\nfilter = \"nearest\"\nwrap = \"clamp-to-border\"\n\
+         border_color = \"opaque-white\"\n\
+         [[meshes]]\nplane = { size = [4.0, 4.0], uv_scale = [3.0, 3.0] }\nmaterial = \"m\"\n\
+         transform = { rotate = [90.0, 0.0, 0.0] }\n",
+    );
+    let out = d.path("b.png");
+    let o = texrast(&["render", "--scene", &scene, "--out", &out.to_string_lossy()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("not applied"), "{}", stderr(&o));
+    let img = image::open(&out).unwrap().to_rgba8();
+    let red = img.pixels().filter(|p| p.0 == [255, 0, 0, 255]).count();
+    let white = img.pixels().filter(|p| p.0 == [255, 255, 255, 255]).count();
+    assert!(red > 0 && white > 2 * red, "red {red}, white {white}");
+}
