@@ -93,6 +93,12 @@ fn encode_srgb(c: Vec4) -> Vec4 {
     Vec4::new(e(c.x), e(c.y), e(c.z), c.w)
 }
 
+/// Samples the quad's live lanes with pipeline `K`, counting into `c`.
+#[inline]
+fn sample<K: QuadKernel, C: Counters>(ctx: &ShaderCtx<'_>, quad: &Quad<2>, c: &mut C) -> [Vec4; 4] {
+    texunit::sample_quad_with::<K, C>(ctx.texture, &ctx.sampler, &coords(quad), quad.mask, c)
+}
+
 #[inline]
 fn coords(quad: &Quad<2>) -> QuadCoords {
     QuadCoords {
@@ -140,7 +146,7 @@ pub trait Local: Default + Send {
 impl Local for NoCounters {
     #[inline]
     fn shade<K: QuadKernel>(&mut self, ctx: &ShaderCtx<'_>, quad: &Quad<2>) -> [Vec4; 4] {
-        texunit::sample_quad_with::<K, _>(ctx.texture, &ctx.sampler, &coords(quad), quad.mask, self)
+        sample::<K, _>(ctx, quad, self)
     }
     fn merge_from(&mut self, _other: Self) {}
     fn fetch_counters(&self) -> FetchCounters {
@@ -151,7 +157,7 @@ impl Local for NoCounters {
 impl Local for FetchCounters {
     #[inline]
     fn shade<K: QuadKernel>(&mut self, ctx: &ShaderCtx<'_>, quad: &Quad<2>) -> [Vec4; 4] {
-        texunit::sample_quad_with::<K, _>(ctx.texture, &ctx.sampler, &coords(quad), quad.mask, self)
+        sample::<K, _>(ctx, quad, self)
     }
     fn merge_from(&mut self, other: Self) {
         self.merge(&other);
@@ -221,13 +227,7 @@ impl Local for CacheLocal {
             cache,
             memory: ctx.memory,
         };
-        texunit::sample_quad_with::<K, _>(
-            ctx.texture,
-            &ctx.sampler,
-            &coords(quad),
-            quad.mask,
-            &mut sink,
-        )
+        sample::<K, _>(ctx, quad, &mut sink)
     }
     fn merge_from(&mut self, other: Self) {
         self.fetch.merge(&other.fetch);

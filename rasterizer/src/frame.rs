@@ -169,11 +169,7 @@ pub fn render_with_progress<S: QuadShader<N>, const N: usize>(
         )
         .reduce(
             || (FrameStats::default(), S::Local::default()),
-            |(mut sa, mut la), (sb, lb)| {
-                sa.add_tile(&sb);
-                S::merge(&mut la, lb);
-                (sa, la)
-            },
+            merge_tile_results::<S, N>,
         );
     stats.add_tile(&tile_stats);
     Ok(Frame {
@@ -181,6 +177,17 @@ pub fn render_with_progress<S: QuadShader<N>, const N: usize>(
         stats,
         shader: local,
     })
+}
+
+/// Combines the statistics and shader state of two runs of tiles (the left one first):
+/// the reduction every tile-parallel pass ends with.
+pub(crate) fn merge_tile_results<S: QuadShader<N>, const N: usize>(
+    (mut sa, mut la): (FrameStats, S::Local),
+    (sb, lb): (FrameStats, S::Local),
+) -> (FrameStats, S::Local) {
+    sa.add_tile(&sb);
+    S::merge(&mut la, lb);
+    (sa, la)
 }
 
 /// Clips and sets up every triangle of every draw, in submission order, with

@@ -19,7 +19,7 @@ use rayon::prelude::*;
 
 use crate::bin::{Bins, FULL_TILE, TILE_SIZE};
 use crate::fixed::SUBPIXEL_ONE;
-use crate::frame::{check_size, setup_draws, Draw, FrameError, RenderSettings};
+use crate::frame::{check_size, merge_tile_results, setup_draws, Draw, FrameError, RenderSettings};
 use crate::interp::{w_quad, Plane};
 use crate::positions::{SampleOffsets, MAX_CELL_SAMPLES, MAX_OFFSET};
 use crate::quad::Quad;
@@ -115,11 +115,7 @@ fn render_with<S: QuadShader<N>, P: SampleOffsets, const N: usize, const AT_SAMP
         )
         .reduce(
             || (FrameStats::default(), S::Local::default()),
-            |(mut sa, mut la), (sb, lb)| {
-                sa.add_tile(&sb);
-                S::merge(&mut la, lb);
-                (sa, la)
-            },
+            merge_tile_results::<S, N>,
         );
     stats.add_tile(&tile_stats);
     let samples = SampleBuffer::from_vec(width, height, m, data).ok_or(FrameError::BadSize {

@@ -100,8 +100,12 @@ pub trait QuadKernel: Copy + Send + Sync + 'static {
     ) -> [Vec4; 4];
 }
 
-impl QuadKernel for NearestKernel {
-    const PIPELINE: Pipeline = Pipeline::Nearest;
+/// The level-0 kernels are whole pipelines too: no footprint, one tap per live lane.
+impl<K: Kernel> QuadKernel for K {
+    const PIPELINE: Pipeline = match K::FILTER {
+        Filter::Nearest => Pipeline::Nearest,
+        Filter::Linear => Pipeline::Bilinear,
+    };
 
     #[inline]
     fn sample4<C: Counters>(
@@ -116,26 +120,6 @@ impl QuadKernel for NearestKernel {
         let live = u64::from(mask.count_ones());
         c.probes(live);
         c.taps(live);
-        <Self as Kernel>::sample4(tex, sampler, s.into(), t.into(), mask, c)
-    }
-}
-
-impl QuadKernel for BilinearKernel {
-    const PIPELINE: Pipeline = Pipeline::Bilinear;
-
-    #[inline]
-    fn sample4<C: Counters>(
-        tex: &Texture,
-        sampler: &Sampler,
-        s: Vec4,
-        t: Vec4,
-        _fp: &Footprint,
-        mask: u8,
-        c: &mut C,
-    ) -> [Vec4; 4] {
-        let live = u64::from(mask.count_ones());
-        c.probes(live);
-        c.taps(live);
-        <Self as Kernel>::sample4(tex, sampler, s.into(), t.into(), mask, c)
+        <K as Kernel>::sample4(tex, sampler, s.into(), t.into(), mask, c)
     }
 }
