@@ -19,6 +19,14 @@ use crate::sampler::Sampler;
 use crate::texture::Texture;
 use crate::unorm::{texel_to_vec4_raw, UNORM8_SCALE};
 
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx2",
+    target_feature = "fma"
+))]
+#[path = "texel4_avx2.rs"]
+mod avx2;
+
 /// Whether the level-0 kernels' byte fast path applies: UNORM8 data and wrap modes
 /// that never read the border.
 #[inline]
@@ -233,10 +241,21 @@ pub(crate) fn nearest4_soa<C: Counters>(
     c: &mut C,
 ) -> Soa4 {
     let (ax, ay, li) = (v.ax, v.ay, v.li);
-    let x = wrap4(ax, sampler.wrap_s, floor4(s * ax.size_f32()));
-    let y = wrap4(ay, sampler.wrap_t, floor4(t * ay.size_f32()));
     match v.unorm {
         Some(texels) if !p.uses_border => {
+            #[cfg(all(
+                target_arch = "x86_64",
+                target_feature = "avx2",
+                target_feature = "fma"
+            ))]
+            if let Some((soa, idx)) =
+                avx2::nearest4(texels, (ax, ay), (sampler.wrap_s, sampler.wrap_t), s, t)
+            {
+                count_taps(c, li, mask, &idx, false);
+                return soa;
+            }
+            let x = wrap4(ax, sampler.wrap_s, floor4(s * ax.size_f32()));
+            let y = wrap4(ay, sampler.wrap_t, floor4(t * ay.size_f32()));
             for i in 0..4 {
                 if mask >> i & 1 == 1 {
                     c.texel(li, x[i], y[i]);
@@ -248,9 +267,13 @@ pub(crate) fn nearest4_soa<C: Counters>(
                 ch: t.map(|t| t / UNORM8_SCALE),
             }
         }
-        _ => Soa4::from_lanes(for_live_lanes(mask, |i| {
-            fetch_linear(v.lvl, li, x[i], y[i], p.border, c)
-        })),
+        _ => {
+            let x = wrap4(ax, sampler.wrap_s, floor4(s * ax.size_f32()));
+            let y = wrap4(ay, sampler.wrap_t, floor4(t * ay.size_f32()));
+            Soa4::from_lanes(for_live_lanes(mask, |i| {
+                fetch_linear(v.lvl, li, x[i], y[i], p.border, c)
+            }))
+        }
     }
 }
 
@@ -294,6 +317,60 @@ pub(crate) fn linear4v<C: Counters>(
 /// same value as the level-0 kernel's `row0 b0 + row1 b1`.
 #[inline(always)]
 pub(crate) fn linear4_soa<C: Counters>(
+    v: &LevelView<'_>,
+    p: &TapParams,
+    sampler: &Sampler,
+    (s, t, mask): (Vec4, Vec4, u8),
+    c: &mut C,
+) -> Soa4 {
+    let (ax, ay, li) = (v.ax, v.ay, v.li);
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        target_feature = "fma"
+    ))]
+    if let (Some(texels), false) = (v.unorm, p.uses_border) {
+        if let Some((soa, idx)) = avx2::linear4(
+            texels,
+            (ax, ay),
+            (sampler.wrap_s, sampler.wrap_t),
+            p.bits,
+            s,
+            t,
+        ) {
+            count_taps(c, li, mask, &idx, true);
+            return soa;
+        }
+    }
+    linear4_portable(v, p, sampler, (s, t, mask), c)
+}
+
+/// Counts the texels of a tap per live lane, in the order of the per-lane reference
+/// blend (`(x0, y0), (x1, y0), (x0, y1), (x1, y1)`; nearest: one texel).
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx2",
+    target_feature = "fma"
+))]
+#[inline(always)]
+fn count_taps<C: Counters>(c: &mut C, li: u32, mask: u8, idx: &avx2::TapIndices, bilinear: bool) {
+    for i in 0..4 {
+        if mask >> i & 1 == 1 {
+            if bilinear {
+                for (xs, ys) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                    c.texel(li, idx.x[xs][i], idx.y[ys][i]);
+                }
+            } else {
+                c.texel(li, idx.x[0][i], idx.y[0][i]);
+            }
+        }
+    }
+}
+
+/// [`linear4_soa`] without the AVX2 gathers: the reference the AVX2 path is tested
+/// against, and the path for every case it does not cover.
+#[inline(always)]
+pub(crate) fn linear4_portable<C: Counters>(
     v: &LevelView<'_>,
     p: &TapParams,
     sampler: &Sampler,
@@ -415,6 +492,65 @@ mod tests {
             );
             assert_eq!(a, b);
             assert_eq!(c.texel_fetches, 19);
+        }
+    }
+
+    /// The AVX2 taps (where the build has them) against the portable path and the
+    /// scalar level-0 kernels: bit-identical colours and the same counted texels, over
+    /// random coordinates (in and far outside the fast path's exact range), sizes
+    /// (power of two or not), wraps and sub-texel bits.
+    #[test]
+    fn vector_taps_equal_the_portable_path_bit_for_bit() {
+        let mut seed = 0x9e37_79b9_u32;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed
+        };
+        for (w, h) in [(16u32, 8u32), (7, 5), (1, 1), (64, 1), (3, 32)] {
+            let tex = Texture::from_fn(w, h, |x, y| {
+                let v = (x * 73 + y * 151) ^ (x * y * 29);
+                [v as u8, (v >> 3) as u8, (v * 7) as u8, (255 - v) as u8]
+            })
+            .unwrap();
+            for wrap in [Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat] {
+                for bits in [0u8, 3, 8] {
+                    let smp = Sampler {
+                        sub_texel_bits: bits,
+                        ..Sampler::bilinear(wrap)
+                    };
+                    let view = LevelView::of(tex.base(), 0);
+                    let p = TapParams::new(&smp);
+                    for _ in 0..2000 {
+                        let scale = [2.0f32, 40.0, 3e4, 3e6][(next() % 4) as usize];
+                        let mut coord = || {
+                            Vec4::from_array(core::array::from_fn(|_| {
+                                (next() as f32 / u32::MAX as f32 - 0.5) * scale
+                            }))
+                        };
+                        let (s, t) = (coord(), coord());
+                        let mask = (next() % 16) as u8;
+                        let (mut c1, mut c2) = (FetchCounters::default(), FetchCounters::default());
+                        let fast = linear4_soa(&view, &p, &smp, (s, t, mask), &mut c1);
+                        let port = linear4_portable(&view, &p, &smp, (s, t, mask), &mut c2);
+                        assert_eq!(fast.to_lanes(mask), port.to_lanes(mask), "{s} {t} {wrap:?}");
+                        assert_eq!(c1, c2);
+                        let near = nearest4_soa(&view, &p, &smp, (s, t, mask), &mut c1);
+                        for i in 0..4 {
+                            if mask >> i & 1 == 1 && wrap != Wrap::MirroredRepeat {
+                                let want =
+                                    NearestKernel::sample(&tex, wrap, wrap, bits, s[i], t[i]);
+                                assert_eq!(near.to_lanes(mask)[i], want, "{} {}", s[i], t[i]);
+                            }
+                        }
+                        assert_eq!(
+                            c1.texel_fetches,
+                            c2.texel_fetches + u64::from(mask.count_ones())
+                        );
+                    }
+                }
+            }
         }
     }
 
