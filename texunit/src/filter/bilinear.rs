@@ -82,7 +82,7 @@ impl Kernel for BilinearKernel {
         // The channel-major UNORM8 taps: the same exact integer sums and one division
         // per channel, so bit-identical to the per-lane `row0 b0 + row1 b1` blend.
         linear4_soa(
-            &LevelView::of(tex.base(), 0),
+            &LevelView::of(tex.base(), 0, sampler),
             &TapParams::new(sampler),
             sampler,
             (Vec4::from(s), Vec4::from(t), mask),

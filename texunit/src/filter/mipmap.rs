@@ -38,12 +38,12 @@ impl<'a> LevelTaps<'a> {
         };
         let hi = choice.blends().then(|| {
             let w = choice.weight as f32 / (1u32 << choice.bits) as f32;
-            (LevelView::new(tex, choice.hi), w)
+            (LevelView::new(tex, choice.hi, sampler), w)
         });
         Self {
             filter,
             params: TapParams::new(sampler),
-            lo: LevelView::new(tex, choice.lo),
+            lo: LevelView::new(tex, choice.lo, sampler),
             hi,
         }
     }

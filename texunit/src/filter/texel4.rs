@@ -51,28 +51,56 @@ pub(crate) struct LevelView<'a> {
     /// The bytes of a UNORM8 level, four per texel, row-major (`None` for the other
     /// formats).
     pub(crate) unorm: Option<&'a [u8]>,
+    /// The level prepared for the AVX2 taps, when they apply to it and the sampler.
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        target_feature = "fma"
+    ))]
+    fast: Option<avx2::FastLevel<'a>>,
 }
 
 impl<'a> LevelView<'a> {
-    /// Level `li` of `tex` (built on first use).
+    /// Level `li` of `tex` (built on first use), sampled with `sampler`.
     #[inline]
-    pub(crate) fn new(tex: &'a Texture, li: u32) -> Self {
-        Self::of(tex.level(li), li)
+    pub(crate) fn new(tex: &'a Texture, li: u32, sampler: &Sampler) -> Self {
+        Self::of(tex.level(li), li, sampler)
     }
 
-    /// `lvl`, counted as level `li`.
+    /// `lvl`, counted as level `li`, sampled with `sampler` (its wraps, border and
+    /// sub-texel bits decide, once, whether the level takes the AVX2 taps).
     #[inline]
-    pub(crate) fn of(lvl: &'a Level, li: u32) -> Self {
+    pub(crate) fn of(lvl: &'a Level, li: u32, sampler: &Sampler) -> Self {
         let unorm = match (lvl.texels(), lvl.format()) {
             (Texels::Bytes(b), Format::Rgba8Unorm) => Some(&**b),
             _ => None,
         };
+        let (ax, ay) = (lvl.axis_s(), lvl.axis_t());
+        #[cfg(not(all(
+            target_arch = "x86_64",
+            target_feature = "avx2",
+            target_feature = "fma"
+        )))]
+        let _ = sampler;
         Self {
             lvl,
             li,
-            ax: lvl.axis_s(),
-            ay: lvl.axis_t(),
+            ax,
+            ay,
             unorm,
+            #[cfg(all(
+                target_arch = "x86_64",
+                target_feature = "avx2",
+                target_feature = "fma"
+            ))]
+            fast: unorm.filter(|_| !sampler.uses_border()).and_then(|texels| {
+                avx2::FastLevel::new(
+                    texels,
+                    (ax, ay),
+                    (sampler.wrap_s, sampler.wrap_t),
+                    u32::from(sampler.effective_sub_texel_bits()),
+                )
+            }),
         }
     }
 
@@ -211,7 +239,7 @@ pub(crate) fn nearest4<C: Counters>(
     c: &mut C,
 ) -> [Vec4; 4] {
     nearest4v(
-        &LevelView::of(lvl, li),
+        &LevelView::of(lvl, li, sampler),
         &TapParams::new(sampler),
         sampler,
         (s, t, mask),
@@ -248,9 +276,7 @@ pub(crate) fn nearest4_soa<C: Counters>(
                 target_feature = "avx2",
                 target_feature = "fma"
             ))]
-            if let Some((soa, idx)) =
-                avx2::nearest4(texels, (ax, ay), (sampler.wrap_s, sampler.wrap_t), s, t)
-            {
+            if let Some((soa, idx)) = v.fast.as_ref().and_then(|f| f.nearest4(s, t)) {
                 count_taps(c, li, mask, &idx, false);
                 return soa;
             }
@@ -289,7 +315,7 @@ pub(crate) fn linear4<C: Counters>(
     c: &mut C,
 ) -> [Vec4; 4] {
     linear4v(
-        &LevelView::of(lvl, li),
+        &LevelView::of(lvl, li, sampler),
         &TapParams::new(sampler),
         sampler,
         (s, t, mask),
@@ -323,24 +349,14 @@ pub(crate) fn linear4_soa<C: Counters>(
     (s, t, mask): (Vec4, Vec4, u8),
     c: &mut C,
 ) -> Soa4 {
-    let (ax, ay, li) = (v.ax, v.ay, v.li);
     #[cfg(all(
         target_arch = "x86_64",
         target_feature = "avx2",
         target_feature = "fma"
     ))]
-    if let (Some(texels), false) = (v.unorm, p.uses_border) {
-        if let Some((soa, idx)) = avx2::linear4(
-            texels,
-            (ax, ay),
-            (sampler.wrap_s, sampler.wrap_t),
-            p.bits,
-            s,
-            t,
-        ) {
-            count_taps(c, li, mask, &idx, true);
-            return soa;
-        }
+    if let Some((soa, idx)) = v.fast.as_ref().and_then(|f| f.linear4(s, t)) {
+        count_taps(c, v.li, mask, &idx, true);
+        return soa;
     }
     linear4_portable(v, p, sampler, (s, t, mask), c)
 }
@@ -356,12 +372,9 @@ pub(crate) fn linear4_soa<C: Counters>(
 fn count_taps<C: Counters>(c: &mut C, li: u32, mask: u8, idx: &avx2::TapIndices, bilinear: bool) {
     for i in 0..4 {
         if mask >> i & 1 == 1 {
-            if bilinear {
-                for (xs, ys) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                    c.texel(li, idx.x[xs][i], idx.y[ys][i]);
-                }
-            } else {
-                c.texel(li, idx.x[0][i], idx.y[0][i]);
+            for k in 0..if bilinear { 4 } else { 1 } {
+                let (x, y) = idx.texel(k, i);
+                c.texel(li, x, y);
             }
         }
     }
@@ -520,7 +533,7 @@ mod tests {
                         sub_texel_bits: bits,
                         ..Sampler::bilinear(wrap)
                     };
-                    let view = LevelView::of(tex.base(), 0);
+                    let view = LevelView::of(tex.base(), 0, &smp);
                     let p = TapParams::new(&smp);
                     for _ in 0..2000 {
                         let scale = [2.0f32, 40.0, 3e4, 3e6][(next() % 4) as usize];

@@ -1,33 +1,26 @@
 //! The AVX2 form of the UNORM8 taps of [`texel4`](super::texel4): the four lanes'
 //! texel addresses in integer vector arithmetic and the texels read with hardware
-//! gathers (two 8-wide gathers per bilinear tap instead of 16 scalar loads with 16
-//! bounds checks).
+//! gathers (two gathers per bilinear tap instead of 16 scalar loads with 16 bounds
+//! checks).
 //!
-//! It covers the common case — coordinates with `|u · size · 2^(bits+1)|` below
-//! [`linear_bound`] (`2^30` at the default 8 bits), `Repeat` on a power-of-two axis or
-//! `ClampToEdge` — and returns `None` otherwise, so
-//! the caller falls back to the portable path. Within that range every step is exact
-//! integer arithmetic (flooring an integer-valued `f32`, shifts and masks), the same
-//! values the portable path computes in `f32`, and the blend is the same exact integer
-//! sum with the same final division: results are bit-identical (tested against the
-//! portable path below).
+//! [`FastLevel::new`] decides once per level and quad (so once for all the probes of an
+//! anisotropic lookup) whether the level takes this path: UNORM8 bytes, no border, and
+//! wraps `Repeat` on a power-of-two axis or `ClampToEdge`, both written as one
+//! branch-free `min(max(i & and, 0), hi)`. Each tap then still checks its coordinates:
+//! `|u · size · 2^(bits+1)|` below [`linear_bound`] (`2^30` at the default 8 bits),
+//! else `None` and the caller takes the portable path. Within that range every step is
+//! exact integer arithmetic (flooring an integer-valued `f32`, shifts and masks), the
+//! same values the portable path computes in `f32`, and the blend is the same exact
+//! integer sum with the same final division: results are bit-identical (tested against
+//! the portable path in `texel4`).
 //!
 //! Compiled when the build enables AVX2 and FMA (`.cargo/config.toml` targets
-//! x86-64-v3); other builds use the portable path only. The functions carry
-//! `#[target_feature]` so the intrinsics are safe to call inside them; the two entry
-//! points are safe wrappers, justified by that `cfg`.
+//! x86-64-v3); other builds use the portable path only. The helpers carry
+//! `#[target_feature]` so the intrinsics are safe to call inside them; the entry points
+//! call them in `unsafe` blocks justified by that `cfg`.
 #![allow(unsafe_code)]
 
-use core::arch::x86_64::{
-    __m128, __m128i, __m256, __m256i, _mm256_and_si256, _mm256_castps256_ps128, _mm256_cvtepi32_ps,
-    _mm256_extractf128_ps, _mm256_fmadd_ps, _mm256_i32gather_epi32, _mm256_mul_ps,
-    _mm256_set1_epi32, _mm256_set_m128, _mm256_set_m128i, _mm256_srli_epi32, _mm_add_epi32,
-    _mm_add_ps, _mm_and_ps, _mm_and_si128, _mm_castsi128_ps, _mm_cmplt_ps, _mm_cvtepi32_ps,
-    _mm_cvtps_epi32, _mm_cvtsi32_si128, _mm_i32gather_epi32, _mm_max_epi32, _mm_min_epi32,
-    _mm_min_epu32, _mm_movemask_ps, _mm_mullo_epi32, _mm_round_ps, _mm_set1_epi32, _mm_set1_ps,
-    _mm_sra_epi32, _mm_srli_epi32, _mm_storeu_si128, _mm_sub_epi32, _mm_sub_ps, _MM_FROUND_NO_EXC,
-    _MM_FROUND_TO_NEG_INF,
-};
+use core::arch::x86_64::*;
 
 use glam::Vec4;
 
@@ -62,6 +55,185 @@ struct Wrapped {
     hi: __m128i,
 }
 
+/// One axis of a level prepared for the fast path: its size and its wrap as
+/// `min(max(i & and, 0), hi)` (`Repeat` on a power-of-two axis: `and = hi = size - 1`;
+/// `ClampToEdge`: `and = !0`, `hi = size - 1`).
+#[derive(Clone, Copy, Debug)]
+struct FastAxis {
+    size: f32,
+    and: i32,
+    hi: i32,
+}
+
+impl FastAxis {
+    /// `None` for the wrap modes the fast path does not cover.
+    fn new(axis: Axis, mode: Wrap) -> Option<Self> {
+        let last = axis.size() as i32 - 1;
+        let and = match mode {
+            Wrap::Repeat if axis.is_pot() => last,
+            Wrap::ClampToEdge => !0,
+            _ => return None,
+        };
+        Some(Self {
+            size: axis.size_f32(),
+            and,
+            hi: last,
+        })
+    }
+}
+
+/// A UNORM8 level prepared once per quad for the AVX2 taps (see the module docs).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct FastLevel<'a> {
+    texels: &'a [u8],
+    /// Row length in texels.
+    w: i32,
+    s: FastAxis,
+    t: FastAxis,
+    /// Sub-texel bits of the bilinear weights.
+    bits: u32,
+    /// `2^(bits+1)`, `2^bits`, `255 · 2^(2 bits)`, [`linear_bound`].
+    unit: f32,
+    one: f32,
+    scale: f32,
+    bound: f32,
+}
+
+impl<'a> FastLevel<'a> {
+    /// The level `w` texels wide on axes `ax`, `ay` with bytes `texels`, wrapped with
+    /// `wrap_s`, `wrap_t`, `bits` sub-texel bits; `None` when the fast path does not
+    /// apply (wrap modes, or a level of a single texel).
+    #[inline]
+    pub(crate) fn new(
+        texels: &'a [u8],
+        (ax, ay): (Axis, Axis),
+        (wrap_s, wrap_t): (Wrap, Wrap),
+        bits: u32,
+    ) -> Option<Self> {
+        if texels.len() < 8 || texels.len() / 4 != ax.size() as usize * ay.size() as usize {
+            return None;
+        }
+        let one = (1u32 << bits) as f32;
+        Some(Self {
+            texels,
+            w: ax.size() as i32,
+            s: FastAxis::new(ax, wrap_s)?,
+            t: FastAxis::new(ay, wrap_t)?,
+            bits,
+            unit: 2.0 * one,
+            one,
+            scale: UNORM8_SCALE * one * one,
+            bound: linear_bound(bits),
+        })
+    }
+
+    /// Bilinear taps of four lanes at `(s, t)`; `None` outside the fast path's range.
+    #[inline(always)]
+    pub(crate) fn linear4(&self, s: Vec4, t: Vec4) -> Option<(Soa4, TapIndices)> {
+        // SAFETY: this module is compiled only when the build enables AVX2 and FMA, all
+        // that the intrinsics and `#[target_feature]` helpers here require; the gathers'
+        // own safety is argued at `gather8` and `gather_pairs`. (The body is not a
+        // `#[target_feature]` function itself so that it inlines into its callers.)
+        unsafe {
+            let (x, a) = linear_axis(self, &self.s, s)?;
+            let (y, b) = linear_axis(self, &self.t, t)?;
+            let texels = self.texels;
+            let w = _mm_set1_epi32(self.w);
+            let one = _mm_set1_ps(self.one);
+            let (a0, b0) = (_mm_sub_ps(one, a), _mm_sub_ps(one, b));
+            let (w00, w10, w01, w11) = (mul(a0, b0), mul(a, b0), mul(a0, b), mul(a, b));
+            let adjacent = _mm_movemask_epi8(_mm_cmpeq_epi32(
+                x.hi,
+                _mm_add_epi32(x.lo, _mm_set1_epi32(1)),
+            ));
+            let mut ch = [Vec4::ZERO; 4];
+            if adjacent == 0xffff {
+                // Every lane's two texels of a row are neighbours in memory (no wrap between
+                // them): one 8-byte read per lane and row, two 4-element gathers in alself.
+                let n_pair = _mm_set1_epi32((texels.len() / 4 - 2) as i32);
+                let r0 = gather_pairs(texels, index(x.lo, y.lo, w, n_pair));
+                let r1 = gather_pairs(texels, index(x.lo, y.hi, w, n_pair));
+                // Per lane (t_x0, t_x1) of the row: weights interleaved the same way.
+                let wr0 = _mm256_set_m128(_mm_unpackhi_ps(w00, w10), _mm_unpacklo_ps(w00, w10));
+                let wr1 = _mm256_set_m128(_mm_unpackhi_ps(w01, w11), _mm_unpacklo_ps(w01, w11));
+                let scale = _mm256_set1_ps(self.scale);
+                for k in [0, 2] {
+                    // Exact integers below 2^24 in any order.
+                    let acc0 =
+                        _mm256_fmadd_ps(channel8(r1, k), wr1, _mm256_mul_ps(channel8(r0, k), wr0));
+                    let acc1 = _mm256_fmadd_ps(
+                        channel8(r1, k + 1),
+                        wr1,
+                        _mm256_mul_ps(channel8(r0, k + 1), wr0),
+                    );
+                    // [c0 l0, c0 l1, c1 l0, c1 l1 | c0 l2, c0 l3, c1 l2, c1 l3] -> [c0 | c1].
+                    let h = _mm256_hadd_ps(acc0, acc1);
+                    let q = _mm256_castpd_ps(_mm256_permute4x64_pd::<0b11_01_10_00>(
+                        _mm256_castps_pd(h),
+                    ));
+                    let q = _mm256_div_ps(q, scale);
+                    ch[k] = Vec4::from(_mm256_castps256_ps128(q));
+                    ch[k + 1] = Vec4::from(_mm256_extractf128_ps::<1>(q));
+                }
+            } else {
+                let n_last = _mm_set1_epi32((texels.len() / 4 - 1) as i32);
+                // A = [t00 | t10], B = [t01 | t11], each half four lanes.
+                let ga = gather8(
+                    texels,
+                    _mm256_set_m128i(index(x.hi, y.lo, w, n_last), index(x.lo, y.lo, w, n_last)),
+                );
+                let gb = gather8(
+                    texels,
+                    _mm256_set_m128i(index(x.hi, y.hi, w, n_last), index(x.lo, y.hi, w, n_last)),
+                );
+                let wa = _mm256_set_m128(w10, w00);
+                let wb = _mm256_set_m128(w11, w01);
+                for (k, o) in ch.iter_mut().enumerate() {
+                    // Exact integers below 2^24 in any order: t00 w00 + t10 w10 + t01 w01 + t11 w11.
+                    let acc =
+                        _mm256_fmadd_ps(channel8(gb, k), wb, _mm256_mul_ps(channel8(ga, k), wa));
+                    let sum =
+                        _mm_add_ps(_mm256_castps256_ps128(acc), _mm256_extractf128_ps::<1>(acc));
+                    *o = Vec4::from(sum) / self.scale;
+                }
+            }
+            let idx = TapIndices {
+                x: [x.lo, x.hi],
+                y: [y.lo, y.hi],
+            };
+            Some((Soa4 { ch }, idx))
+        }
+    }
+
+    /// Nearest taps of four lanes at `(s, t)`; `None` outside the fast path's range.
+    #[inline(always)]
+    pub(crate) fn nearest4(&self, s: Vec4, t: Vec4) -> Option<(Soa4, TapIndices)> {
+        // SAFETY: as in `linear4`: the build enables AVX2 and FMA.
+        unsafe {
+            // `floor(u · size)` is exact at any magnitude, and so is the portable path's
+            // remainder for the two wrap modes covered here.
+            let x = wrap(&self.s, floor_within(s * self.s.size, MAX_ABS)?);
+            let y = wrap(&self.t, floor_within(t * self.t.size, MAX_ABS)?);
+            let n_last = _mm_set1_epi32((self.texels.len() / 4 - 1) as i32);
+            let g = gather4(self.texels, index(x, y, _mm_set1_epi32(self.w), n_last));
+            let m = _mm_set1_epi32(0xff);
+            let ch = [
+                unorm4(_mm_and_si128(g, m)),
+                unorm4(_mm_and_si128(_mm_srli_epi32::<8>(g), m)),
+                unorm4(_mm_and_si128(_mm_srli_epi32::<16>(g), m)),
+                unorm4(_mm_srli_epi32::<24>(g)),
+            ];
+            Some((
+                Soa4 { ch },
+                TapIndices {
+                    x: [x, x],
+                    y: [y, y],
+                },
+            ))
+        }
+    }
+}
+
 /// `floor(x)` per lane as `i32`, or `None` when a lane is NaN or `|floor(x)| >= bound`
 /// (`bound <= 2^30`).
 #[inline]
@@ -73,58 +245,45 @@ fn floor_within(x: Vec4, bound: f32) -> Option<__m128i> {
     (_mm_movemask_ps(_mm_cmplt_ps(abs, _mm_set1_ps(bound))) == 0b1111).then(|| _mm_cvtps_epi32(f))
 }
 
-/// Wraps integer texel coordinates `i` and `i + 1` with `mode` (only the modes the fast
-/// path covers: `Repeat` on a power-of-two axis, `ClampToEdge`).
+/// `min(max(i & and, 0), hi)`: the axis' wrap of integer texel coordinates.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-fn wrap(axis: Axis, mode: Wrap, i: __m128i) -> Option<Wrapped> {
-    let last = _mm_set1_epi32(axis.size() as i32 - 1);
-    let i1 = _mm_add_epi32(i, _mm_set1_epi32(1));
-    match mode {
-        Wrap::Repeat if axis.is_pot() => Some(Wrapped {
-            lo: _mm_and_si128(i, last),
-            hi: _mm_and_si128(i1, last),
-        }),
-        Wrap::ClampToEdge => {
-            let zero = _mm_set1_epi32(0);
-            Some(Wrapped {
-                lo: _mm_min_epi32(_mm_max_epi32(i, zero), last),
-                hi: _mm_min_epi32(_mm_max_epi32(i1, zero), last),
-            })
-        }
-        _ => None,
-    }
+fn wrap(a: &FastAxis, i: __m128i) -> __m128i {
+    let masked = _mm_and_si128(i, _mm_set1_epi32(a.and));
+    _mm_min_epi32(
+        _mm_max_epi32(masked, _mm_setzero_si128()),
+        _mm_set1_epi32(a.hi),
+    )
 }
 
 /// The bilinear taps of four lanes along one axis: the wrapped `i0`, `i0 + 1` and the
-/// integer weight `alpha` (units of `2^-bits`) as `f32`, as [`taps4`](super::bilinear)
+/// integer weight `alpha` (units of `2^-bits`) as `f32`, as the portable `taps4`
 /// computes them: `fixed = floor(u · size · 2^(bits+1)) - 2^bits`,
 /// `i0 = fixed >> (bits + 1)`, `alpha = (fixed mod 2^(bits+1)) >> 1`.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-fn linear_axis(axis: Axis, mode: Wrap, st: Vec4, bits: u32) -> Option<(Wrapped, __m128)> {
-    let unit = (1u32 << (bits + 1)) as f32;
-    let f = floor_within(st * axis.size_f32() * unit, linear_bound(bits))?;
-    let fixed = _mm_sub_epi32(f, _mm_set1_epi32(1 << bits));
-    let i0 = _mm_sra_epi32(fixed, _mm_cvtsi32_si128(bits as i32 + 1));
-    let frac = _mm_and_si128(fixed, _mm_set1_epi32((2 << bits) - 1));
+fn linear_axis(l: &FastLevel<'_>, a: &FastAxis, st: Vec4) -> Option<(Wrapped, __m128)> {
+    let f = floor_within(st * a.size * l.unit, l.bound)?;
+    let fixed = _mm_sub_epi32(f, _mm_set1_epi32(1 << l.bits));
+    let i0 = _mm_sra_epi32(fixed, _mm_cvtsi32_si128(l.bits as i32 + 1));
+    let frac = _mm_and_si128(fixed, _mm_set1_epi32((2 << l.bits) - 1));
     let alpha = _mm_cvtepi32_ps(_mm_srli_epi32::<1>(frac));
-    Some((wrap(axis, mode, i0)?, alpha))
+    let i1 = _mm_add_epi32(i0, _mm_set1_epi32(1));
+    Some((
+        Wrapped {
+            lo: wrap(a, i0),
+            hi: wrap(a, i1),
+        },
+        alpha,
+    ))
 }
 
-/// Texel indices `y · w + x`, kept inside `0..n` (they are by construction; the clamp
-/// is what makes the gathers' safety local).
+/// Texel indices `y · w + x`, kept at most `n_last` (they are inside the level by
+/// construction; the clamp is what makes the gathers' safety local).
 #[inline]
 #[target_feature(enable = "avx2,fma")]
 fn index(x: __m128i, y: __m128i, w: __m128i, n_last: __m128i) -> __m128i {
     _mm_min_epu32(_mm_add_epi32(_mm_mullo_epi32(y, w), x), n_last)
-}
-
-/// `[a | b]` as one 256-bit vector (`a` in the low half).
-#[inline]
-#[target_feature(enable = "avx2,fma")]
-fn pair(a: __m128i, b: __m128i) -> __m256i {
-    _mm256_set_m128i(b, a)
 }
 
 /// Eight texels `texels[idx[i]]` (4 bytes each).
@@ -138,6 +297,18 @@ fn gather8(texels: &[u8], idx: __m256i) -> __m256i {
     unsafe { _mm256_i32gather_epi32::<4>(texels.as_ptr().cast(), idx) }
 }
 
+/// Four texel pairs `texels[idx[i]], texels[idx[i] + 1]` (8 bytes each), as the 32-bit
+/// elements `[t(idx0), t(idx0 + 1), t(idx1), ...]`.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+fn gather_pairs(texels: &[u8], idx: __m128i) -> __m256i {
+    debug_assert!(texels.len() >= 8 && texels.len() % 4 == 0);
+    // SAFETY: every index went through `index` with the bound `texels.len() / 4 - 2`
+    // (< 2^30, positive as `i32`); the gather reads 8 bytes at `texels.as_ptr() + 4 * idx`,
+    // which ends at most at the slice's end. Unaligned reads are allowed.
+    unsafe { _mm256_i32gather_epi64::<4>(texels.as_ptr().cast(), idx) }
+}
+
 /// Four texels `texels[idx[i]]` (4 bytes each).
 #[inline]
 #[target_feature(enable = "avx2,fma")]
@@ -145,16 +316,6 @@ fn gather4(texels: &[u8], idx: __m128i) -> __m128i {
     debug_assert!(texels.len() >= 4 && texels.len() % 4 == 0);
     // SAFETY: as in `gather8`: `idx` is clamped to the slice's last texel by `index`.
     unsafe { _mm_i32gather_epi32::<4>(texels.as_ptr().cast(), idx) }
-}
-
-/// `[u32; 4]` of an integer vector.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
-fn lanes(v: __m128i) -> [u32; 4] {
-    let mut out = [0u32; 4];
-    // SAFETY: `out` is 16 writable bytes; `storeu` has no alignment requirement.
-    unsafe { _mm_storeu_si128(out.as_mut_ptr().cast(), v) };
-    out
 }
 
 /// Channel `k` (0 = R … 3 = A) of eight packed RGBA8 texels, as `0.0..=255.0`.
@@ -171,77 +332,37 @@ fn channel8(t: __m256i, k: usize) -> __m256 {
     _mm256_cvtepi32_ps(c)
 }
 
-/// The texel indices a tap read, per lane, for the counters.
+/// The texel indices a tap read, per lane, for the counters (extracted only by
+/// counters that record texels).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct TapIndices {
     /// `s` indices: `i0`, `i0 + 1` (equal for nearest).
-    pub(crate) x: [[u32; 4]; 2],
+    x: [__m128i; 2],
     /// `t` indices: `j0`, `j0 + 1` (equal for nearest).
-    pub(crate) y: [[u32; 4]; 2],
+    y: [__m128i; 2],
 }
 
-/// Bilinear UNORM8 taps of four lanes on a level `w = ax.size()` texels wide whose
-/// bytes are `texels`, `bits` sub-texel bits; `None` outside the fast path's range.
-#[inline(always)]
-pub(crate) fn linear4(
-    texels: &[u8],
-    (ax, ay): (Axis, Axis),
-    (wrap_s, wrap_t): (Wrap, Wrap),
-    bits: u32,
-    s: Vec4,
-    t: Vec4,
-) -> Option<(Soa4, TapIndices)> {
-    // SAFETY: this module is compiled only when the build enables AVX2 and FMA, which
-    // is all the intrinsics and `#[target_feature]` helpers below require; the gathers'
-    // own safety is argued at `gather8`/`gather4`.
-    unsafe {
-        if texels.len() < 4 {
-            return None;
-        }
-        let (x, a) = linear_axis(ax, wrap_s, s, bits)?;
-        let (y, b) = linear_axis(ay, wrap_t, t, bits)?;
-        let w = _mm_set1_epi32(ax.size() as i32);
-        let n_last = _mm_set1_epi32((texels.len() / 4 - 1) as i32);
-        // A = [t00 | t10], B = [t01 | t11], each half four lanes.
-        let ga = gather8(
-            texels,
-            pair(index(x.lo, y.lo, w, n_last), index(x.hi, y.lo, w, n_last)),
-        );
-        let gb = gather8(
-            texels,
-            pair(index(x.lo, y.hi, w, n_last), index(x.hi, y.hi, w, n_last)),
-        );
-        let one = _mm_set1_ps((1u32 << bits) as f32);
-        let (a0, b0) = (_mm_sub_ps(one, a), _mm_sub_ps(one, b));
-        let wa = _mm256_set_m128(
-            glam_mul(a, b0),  // w10
-            glam_mul(a0, b0), // w00
-        );
-        let wb = _mm256_set_m128(
-            glam_mul(a, b),  // w11
-            glam_mul(a0, b), // w01
-        );
-        let scale = Vec4::splat(UNORM8_SCALE * ((1u32 << bits) as f32).powi(2));
-        let mut ch = [Vec4::ZERO; 4];
-        for (k, o) in ch.iter_mut().enumerate() {
-            // Exact integers below 2^24 in any order: t00 w00 + t10 w10 + t01 w01 + t11 w11.
-            let acc = _mm256_fmadd_ps(channel8(gb, k), wb, _mm256_mul_ps(channel8(ga, k), wa));
-            let sum = _mm_add_ps(_mm256_castps256_ps128(acc), _mm256_extractf128_ps::<1>(acc));
-            *o = Vec4::from(sum) / scale;
-        }
-        let idx = TapIndices {
-            x: [lanes(x.lo), lanes(x.hi)],
-            y: [lanes(y.lo), lanes(y.hi)],
+impl TapIndices {
+    /// `(x, y)` of texel `k` (`0..4` in the order `(x0, y0), (x1, y0), (x0, y1), (x1,
+    /// y1)`; nearest: `0`) of lane `i`.
+    #[inline(always)]
+    pub(crate) fn texel(&self, k: usize, i: usize) -> (u32, u32) {
+        let lane = |v: __m128i| -> u32 {
+            let mut out = [0u32; 4];
+            // SAFETY: `out` is 16 writable bytes; `storeu` has no alignment requirement,
+            // and SSE2 is part of every x86-64 build.
+            unsafe { _mm_storeu_si128(out.as_mut_ptr().cast(), v) };
+            out[i]
         };
-        Some((Soa4 { ch }, idx))
+        (lane(self.x[k & 1]), lane(self.y[k >> 1]))
     }
 }
 
 /// `a * b` per lane.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-fn glam_mul(a: __m128, b: __m128) -> __m128 {
-    (Vec4::from(a) * Vec4::from(b)).into()
+fn mul(a: __m128, b: __m128) -> __m128 {
+    _mm_mul_ps(a, b)
 }
 
 /// Four channel bytes `0..=255` decoded to `[0, 1]`: `byte / 255`.
@@ -249,45 +370,4 @@ fn glam_mul(a: __m128, b: __m128) -> __m128 {
 #[target_feature(enable = "avx2,fma")]
 fn unorm4(v: __m128i) -> Vec4 {
     Vec4::from(_mm_cvtepi32_ps(v)) / UNORM8_SCALE
-}
-
-/// Nearest UNORM8 taps of four lanes (see [`linear4`]); `None` outside the fast path.
-#[inline(always)]
-pub(crate) fn nearest4(
-    texels: &[u8],
-    (ax, ay): (Axis, Axis),
-    (wrap_s, wrap_t): (Wrap, Wrap),
-    s: Vec4,
-    t: Vec4,
-) -> Option<(Soa4, TapIndices)> {
-    // SAFETY: this module is compiled only when the build enables AVX2 and FMA, which
-    // is all the intrinsics and `#[target_feature]` helpers below require; the gathers'
-    // own safety is argued at `gather8`/`gather4`.
-    unsafe {
-        if texels.len() < 4 {
-            return None;
-        }
-        // `floor(u · size)` is exact at any magnitude, and so is the portable path's
-        // remainder for the two wrap modes covered here.
-        let x = wrap(ax, wrap_s, floor_within(s * ax.size_f32(), MAX_ABS)?)?.lo;
-        let y = wrap(ay, wrap_t, floor_within(t * ay.size_f32(), MAX_ABS)?)?.lo;
-        let w = _mm_set1_epi32(ax.size() as i32);
-        let n_last = _mm_set1_epi32((texels.len() / 4 - 1) as i32);
-        let g = gather4(texels, index(x, y, w, n_last));
-        let m = _mm_set1_epi32(0xff);
-        let ch = [
-            unorm4(_mm_and_si128(g, m)),
-            unorm4(_mm_and_si128(_mm_srli_epi32::<8>(g), m)),
-            unorm4(_mm_and_si128(_mm_srli_epi32::<16>(g), m)),
-            unorm4(_mm_srli_epi32::<24>(g)),
-        ];
-        let (xs, ys) = (lanes(x), lanes(y));
-        Some((
-            Soa4 { ch },
-            TapIndices {
-                x: [xs, xs],
-                y: [ys, ys],
-            },
-        ))
-    }
 }
