@@ -149,7 +149,7 @@ pub fn integrator(scene: &Scene, opts: &ReferenceOptions) -> Result<Integrator, 
         signals: scene
             .materials
             .iter()
-            .map(|m| Signal::new(m.texture.clone(), m.wrap))
+            .map(|m| Signal::of_material(m.texture.clone(), m.wrap, m.procedural.as_ref()))
             .collect(),
         background: DVec4::from_array(c),
         filter: opts.filter,

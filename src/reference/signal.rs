@@ -5,29 +5,37 @@
 //!   its continuous signal is the nearest texel of level 0 at continuous `uv`,
 //!   under the material's wrap mode. Its integral over any polygon in texture
 //!   space is computed exactly, by clipping the polygon against the block grid.
+//! * A procedural texture (the zone plate, stripes, curves, a checker whose squares
+//!   do not fall on texel blocks) is its function ([`Procedural::eval`]) at `uv`
+//!   mapped into `[0, 1]²` by the wrap mode in continuous coordinates: the signal the
+//!   texture's texels sample, not their reconstruction. It can only be point-sampled.
 //! * Any other texture is reconstructed at magnification only: bilinear on
 //!   level 0 with exact (`f64`) weights. It can only be point-sampled.
 //!
-//! Scenes with a procedural texture function would plug in here: [`Signal`] is
-//! the one place that decides how `uv` becomes a colour.
+//! [`Signal`] is the one place that decides how `uv` becomes a colour.
 
 use std::sync::Arc;
 
 use glam::{DVec2, DVec4};
+use scenes::Procedural;
 use texunit::address::{wrap, BORDER};
-use texunit::{BorderColor, Texture, Wrap};
+use texunit::format::srgb_to_linear;
+use texunit::{BorderColor, Format, Texture, Wrap};
 
 /// Most grid cells one exact polygon integral may visit (the cells the
 /// polygon touches, row by row, not its bounding box); bigger footprints are
 /// point-sampled by the caller.
 pub const MAX_CELLS: i64 = 512;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 enum Kind {
     /// Piecewise constant over `k x k` blocks.
     Cells(u32),
     /// Bilinear reconstruction of level 0.
     Bilinear,
+    /// The procedural function the texture was sampled from (`srgb`: its RGB is
+    /// sRGB-encoded, as the texture's format says, and is decoded to linear).
+    Procedural { f: Box<Procedural>, srgb: bool },
 }
 
 /// A material's texture as a function of continuous `uv`.
@@ -121,9 +129,30 @@ impl Signal {
     #[must_use]
     pub fn new(tex: Arc<Texture>, wrap: Wrap) -> Self {
         let kind = block_size(&tex).map_or(Kind::Bilinear, Kind::Cells);
+        Self::of_kind(tex, wrap, kind)
+    }
+
+    /// The signal of a material whose texture `tex` was sampled from the procedural
+    /// function `f` (when it has one): the function itself, except a checker whose
+    /// texture is constant over texel blocks, which keeps the exact block integrals
+    /// (the block grid is then the checker's own square grid).
+    #[must_use]
+    pub fn of_material(tex: Arc<Texture>, wrap: Wrap, f: Option<&Procedural>) -> Self {
+        let kind = match (f, block_size(&tex)) {
+            (Some(Procedural::Checker(_)) | None, Some(k)) => Kind::Cells(k),
+            (Some(f), _) => Kind::Procedural {
+                f: Box::new(f.clone()),
+                srgb: tex.format() == Format::Rgba8Srgb,
+            },
+            (None, None) => Kind::Bilinear,
+        };
+        Self::of_kind(tex, wrap, kind)
+    }
+
+    fn of_kind(tex: Arc<Texture>, wrap: Wrap, kind: Kind) -> Self {
         let k = match kind {
             Kind::Cells(k) => f64::from(k),
-            Kind::Bilinear => 1.0,
+            Kind::Bilinear | Kind::Procedural { .. } => 1.0,
         };
         let scale = DVec2::new(f64::from(tex.width()) / k, f64::from(tex.height()) / k);
         let b = BorderColor::default().rgba();
@@ -172,7 +201,26 @@ impl Signal {
             return DVec4::ZERO;
         }
         let (w, h) = (f64::from(self.tex.width()), f64::from(self.tex.height()));
-        match self.kind {
+        match &self.kind {
+            Kind::Procedural { f, srgb } => {
+                let (Some(s), Some(t)) = (
+                    continuous_wrap(self.wrap, uv.x, w),
+                    continuous_wrap(self.wrap, uv.y, h),
+                ) else {
+                    return self.border;
+                };
+                let c = f.eval(s, t).map(f64::from);
+                if *srgb {
+                    DVec4::new(
+                        srgb_to_linear(c[0]),
+                        srgb_to_linear(c[1]),
+                        srgb_to_linear(c[2]),
+                        c[3],
+                    )
+                } else {
+                    DVec4::from_array(c)
+                }
+            }
             Kind::Cells(_) => {
                 let (x, y) = ((uv.x * w).floor(), (uv.y * h).floor());
                 self.texel(sat(x), sat(y))
@@ -206,6 +254,7 @@ impl Signal {
         let Kind::Cells(k) = self.kind else {
             return false;
         };
+
         let mut p = Poly {
             v: [DVec2::ZERO; 12],
             n: 4,
@@ -263,6 +312,29 @@ impl Signal {
             }
         }
         true
+    }
+}
+
+/// Texture coordinate `c` on an axis of `n` texels mapped into `[0, 1]` by `mode`,
+/// continuously (`Repeat`: the fraction; mirrored modes: the triangle wave; clamps: to
+/// the edge texels' centres, where a texture's clamp stops changing); `None` outside
+/// the texture for `ClampToBorder`.
+fn continuous_wrap(mode: Wrap, c: f64, n: f64) -> Option<f64> {
+    let (lo, hi) = (0.5 / n, 1.0 - 0.5 / n);
+    let mirror = |c: f64| {
+        let m = c.rem_euclid(2.0);
+        if m > 1.0 {
+            2.0 - m
+        } else {
+            m
+        }
+    };
+    match mode {
+        Wrap::Repeat => Some(c.rem_euclid(1.0)),
+        Wrap::MirroredRepeat => Some(mirror(c)),
+        Wrap::ClampToEdge => Some(c.clamp(lo, hi)),
+        Wrap::ClampToBorder => (0.0..=1.0).contains(&c).then_some(c),
+        Wrap::MirrorClampToEdge => Some(c.abs().clamp(lo, hi)),
     }
 }
 
@@ -361,5 +433,70 @@ mod tests {
         let v = s.eval(DVec2::new(0.5, 0.5));
         assert!((v.x - 0.5).abs() < 1e-12 && (v.w - 1.0).abs() < 1e-12);
         assert!((s.eval(DVec2::new(0.625, 0.5)).x - 0.75).abs() < 1e-12);
+    }
+
+    fn zone_plate() -> Procedural {
+        match scenes::builtin("zoneplate", 64, 36)
+            .unwrap()
+            .materials
+            .first()
+            .and_then(|m| m.procedural.clone())
+        {
+            Some(p @ Procedural::ZonePlate(_)) => p,
+            other => panic!("the zoneplate scene's material is {other:?}"),
+        }
+    }
+
+    #[test]
+    fn procedural_textures_are_their_function_under_the_wrap() {
+        let f = zone_plate();
+        let tex = Arc::new(f.texture(256, 256).unwrap());
+        let s = Signal::of_material(tex.clone(), Wrap::Repeat, Some(&f));
+        assert!(!s.piecewise_constant());
+        assert_eq!(s.integrate(&[DVec2::ZERO; 4]), None);
+        let want = |u: f64, v: f64| DVec4::from_array(f.eval(u, v).map(f64::from));
+        for (u, v) in [(0.1, 0.2), (0.5, 0.5), (0.9731, 0.0042)] {
+            let uv = DVec2::new(u, v);
+            assert_eq!(s.eval(uv), want(u, v));
+            // Repeat: one period further is the same point of the function.
+            assert_eq!(s.eval(uv + DVec2::new(3.0, -2.0)), s.eval(uv));
+        }
+        // The function differs from the texture's bilinear reconstruction between
+        // texel centres (that is the point of using it).
+        let bilinear = Signal::new(tex.clone(), Wrap::Repeat);
+        let uv = DVec2::new(0.4013, 0.1177);
+        assert!((s.eval(uv) - bilinear.eval(uv)).abs().max_element() > 1e-6);
+        // Mirrored repeat reflects; clamp to border is the border outside [0, 1];
+        // clamp to edge stops at the edge texels' centres.
+        let m = Signal::of_material(tex.clone(), Wrap::MirroredRepeat, Some(&f));
+        assert_eq!(m.eval(DVec2::new(1.25, 0.3)), want(0.75, 0.3));
+        let b = Signal::of_material(tex.clone(), Wrap::ClampToBorder, Some(&f));
+        assert_eq!(b.eval(DVec2::new(-0.01, 0.3)), DVec4::ZERO);
+        assert_eq!(b.eval(DVec2::new(0.3, 0.3)), want(0.3, 0.3));
+        let e = Signal::of_material(tex, Wrap::ClampToEdge, Some(&f));
+        assert_eq!(e.eval(DVec2::new(7.0, 0.3)), want(1.0 - 0.5 / 256.0, 0.3));
+    }
+
+    #[test]
+    fn srgb_procedural_textures_decode_the_function() {
+        let f = zone_plate();
+        let t = f.texture(32, 32).unwrap();
+        let bytes = t.base().bytes().unwrap().to_vec();
+        let srgb = Arc::new(Texture::from_rgba8_as(32, 32, bytes, Format::Rgba8Srgb).unwrap());
+        let s = Signal::of_material(srgb, Wrap::Repeat, Some(&f));
+        let c = f.eval(0.3, 0.6).map(f64::from);
+        let v = s.eval(DVec2::new(0.3, 0.6));
+        assert_eq!(v.x, srgb_to_linear(c[0]));
+        assert_eq!(v.w, c[3]);
+    }
+
+    #[test]
+    fn the_peer_checker_keeps_its_exact_block_integrals() {
+        let scene = scenes::builtin("plane", 64, 36).unwrap();
+        let m = &scene.materials[0];
+        assert!(m.procedural.is_some());
+        let s = Signal::of_material(m.texture.clone(), m.wrap, m.procedural.as_ref());
+        assert!(s.piecewise_constant());
+        assert_eq!(s.cells_per_uv(), DVec2::splat(64.0));
     }
 }
