@@ -72,6 +72,53 @@ fn constant_texture_gives_the_constant_everywhere_it_covers() {
     }
 }
 
+/// A scene with an sRGB texture renders to an sRGB target: the reference integrates
+/// in linear light and stores the encoded values, so a constant texture and the clear
+/// colour come back as their own bytes, and an edge pixel half covered by white on
+/// black is the encoded *linear* average (not 127.5/255).
+#[test]
+fn srgb_targets_are_integrated_in_linear_light_and_stored_encoded() {
+    let c = [200u8, 100, 50, 255];
+    let srgb = |c: [u8; 4]| {
+        let bytes = (0..16).flat_map(|_| c).collect();
+        texunit::Texture::from_rgba8_as(4, 4, bytes, texunit::Format::Rgba8Srgb).unwrap()
+    };
+    let scene = triangle_scene(
+        48,
+        27,
+        [[-50.0, -50.0], [50.0, -50.0], [0.0, 50.0]],
+        srgb(c),
+    );
+    let r = render_reference(&scene, &ReferenceOptions::default(), &quiet).unwrap();
+    for p in &r.pixels {
+        for k in 0..4 {
+            assert!((p[k] * 255.0 - f32::from(c[k])).abs() < 1e-3, "{p:?}");
+        }
+    }
+    assert_eq!(&r.to_rgba8()[..4], &c);
+    // White left of the plane x = x_edge, the clear colour (black) right of it; x_edge
+    // projects to the middle of pixel column 23 (half a pixel left of the centre).
+    let half_width = (30f64.to_radians().tan() * 48.0 / 27.0) as f32;
+    let x_edge = -0.5 * (2.0 * half_width / 48.0);
+    let half = triangle_scene(
+        48,
+        27,
+        [[-50.0, -50.0], [x_edge, -50.0], [x_edge, 50.0]],
+        srgb([255; 4]),
+    );
+    let r = render_reference(&half, &ReferenceOptions::default(), &quiet).unwrap();
+    let row = 13 * 48;
+    let bytes = r.to_rgba8();
+    assert_eq!(bytes[4 * (row + 10)], 255);
+    assert_eq!(bytes[4 * (row + 40)], 0);
+    let linear_half = texunit::format::linear_to_srgb(0.5) as f32;
+    let edge = r.pixels[row + 23][0];
+    assert!(
+        (edge - linear_half).abs() < 0.01,
+        "edge pixel {edge}, want the encoded linear half {linear_half} (not 0.5)"
+    );
+}
+
 /// Area of the unit pixel square at `(x, y)` on the side `n·p ≥ d` of a line.
 fn half_plane_area(x: f64, y: f64, n: DVec2, d: f64) -> f64 {
     let mut poly = vec![

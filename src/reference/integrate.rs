@@ -76,6 +76,9 @@ pub struct Integrator {
     pub(super) bvh: Bvh,
     pub(super) signals: Vec<Signal>,
     pub(super) background: DVec4,
+    /// The scene renders to an sRGB target: everything is integrated in linear light
+    /// and the estimates are encoded at the end, as the renderer's resolve does.
+    pub(super) srgb: bool,
     pub(super) filter: PixelFilter,
     pub(super) n_min: u32,
 }

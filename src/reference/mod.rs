@@ -22,6 +22,8 @@ use glam::DVec4;
 use rasterizer::CullMode;
 use rayon::prelude::*;
 use scenes::Scene;
+use texunit::format::{linear_to_srgb, srgb_to_linear};
+use texunit::Format;
 
 pub use convergence::Convergence;
 pub use filter::PixelFilter;
@@ -89,8 +91,9 @@ pub struct Reference {
     pub width: u32,
     /// Height.
     pub height: u32,
-    /// Linear RGBA per pixel, row-major, row 0 at the top: the mean of the two
-    /// estimates.
+    /// RGBA per pixel, row-major, row 0 at the top: the mean of the two estimates.
+    /// Linear, or sRGB-encoded RGB when the scene renders to an sRGB target (some
+    /// material has an sRGB texture): the values the renderer's image should hold.
     pub pixels: Vec<[f32; 4]>,
     /// The two independent estimates.
     pub halves: [Vec<[f32; 4]>; 2],
@@ -142,7 +145,18 @@ pub fn integrator(scene: &Scene, opts: &ReferenceOptions) -> Result<Integrator, 
     }
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let n_min = (f64::from(opts.spp).sqrt().ceil() as u32).clamp(1, integrate::N_MAX);
-    let c = scene.clear_rgba8.map(|b| f64::from(b) / 255.0);
+    // The renderer's rule: a scene with an sRGB texture renders to an sRGB target, whose
+    // clear colour bytes are sRGB-encoded too; integrate in linear light.
+    let srgb = scene
+        .materials
+        .iter()
+        .any(|m| m.texture.format() == Format::Rgba8Srgb);
+    let mut c = scene.clear_rgba8.map(|b| f64::from(b) / 255.0);
+    if srgb {
+        for v in &mut c[..3] {
+            *v = srgb_to_linear(*v);
+        }
+    }
     Ok(Integrator {
         rays: camera::RayGen::new(&scene.camera, scene.width, scene.height),
         bvh: bvh::Bvh::new(scene, opts.cull),
@@ -152,6 +166,7 @@ pub fn integrator(scene: &Scene, opts: &ReferenceOptions) -> Result<Integrator, 
             .map(|m| Signal::of_material(m.texture.clone(), m.wrap, m.procedural.as_ref()))
             .collect(),
         background: DVec4::from_array(c),
+        srgb,
         filter: opts.filter,
         n_min,
     })
@@ -208,11 +223,17 @@ pub fn render_reference(
         sums.iter()
             .zip(&weights)
             .map(|(s, w)| {
-                let v = if w[e] > 0.0 {
+                let mut v = if w[e] > 0.0 {
                     s[e] / w[e]
                 } else {
                     it.background
                 };
+                if it.srgb {
+                    // Filtered in linear light, stored as displayed (alpha stays linear).
+                    for c in 0..3 {
+                        v[c] = linear_to_srgb(v[c].clamp(0.0, 1.0));
+                    }
+                }
                 v.as_vec4().to_array()
             })
             .collect()
