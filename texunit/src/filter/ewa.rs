@@ -16,7 +16,19 @@
 //! 4. per lane, texels `(i, j)` with elliptical radius `r^2 = Q(i + 1/2 - u, j + 1/2 - v)
 //!    < E^2` (`E` = [`EXTENT`] = 1.5: the Gaussian σ = 1/2 pixel cut at 3 σ) weigh
 //!    `W(r^2) = (exp(-2 r^2) - exp(-2 E^2)) / (1 - exp(-2 E^2))`, from a
-//!    [`WEIGHT_TABLE_SIZE`]-entry table; the result is `sum W texel / sum W` (in `f64`).
+//!    [`WEIGHT_TABLE_SIZE`]-entry table; the result is `sum W texel / sum W`.
+//!
+//! The texel loop visits only the texels inside the ellipse: one chord per texel row,
+//! or per column when the ellipse is taller than wide (fewer chords), its ends solved
+//! in closed form (one square root per chord); along a chord `r^2` is stepped by
+//! forward differences and indexes a padded weight table without a branch or a
+//! saturating cast. Sums are `f32`, of `W (texel - r)` with `r` a texel of the
+//! footprint, so a footprint of equal texels is returned exactly. For RGBA8 UNORM with
+//! `Repeat` on both axes (the built-in scenes) a chord is one or more in-range runs of
+//! one texel line read by byte offset, with no per-texel addressing. The results
+//! equal the bounding-box loop with `f64` sums up to rounding (a test keeps every
+//! lane within 2e-3 and 99 % within 1e-5; on `plane` 99.99 % of the pixels are
+//! identical and none differs by more than 1/255).
 //!
 //! Cost: each texel read is counted as a fetch; the bilinear unit is charged one tap
 //! per four texels of a lane's loop (as a hardware EWA built on a bilinear engine
@@ -28,9 +40,9 @@
 
 use std::sync::OnceLock;
 
-use glam::{DVec4, Vec4};
+use glam::Vec4;
 
-use crate::address::BORDER;
+use crate::address::{Axis, BORDER};
 use crate::counters::Counters;
 use crate::filter::mipmap::MipmapKernel;
 use crate::filter::{Footprint, QuadKernel};
@@ -38,7 +50,7 @@ use crate::format::Format;
 use crate::lanes::for_live_lanes;
 use crate::level::{Level, Texels};
 use crate::lod::{final_lod, select_levels, Jacobian};
-use crate::sampler::{Pipeline, Sampler};
+use crate::sampler::{Pipeline, Sampler, Wrap};
 use crate::texture::Texture;
 use crate::unorm::texel_to_vec4_raw;
 
@@ -86,8 +98,8 @@ pub fn weight_table() -> &'static [f32; WEIGHT_TABLE_SIZE] {
     })
 }
 
-/// The conic of one level: `Q(x, y) = A x^2 + B x y + C y^2`, inside for `Q < EXTENT^2`, and
-/// its bounding box half-widths.
+/// The conic of one level: `Q(x, y) = A x^2 + B x y + C y^2`, inside for `Q < EXTENT^2`, its
+/// bounding box half-widths and its chords along each texel axis.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Conic {
     /// Coefficient of `x^2`.
@@ -100,6 +112,23 @@ pub struct Conic {
     pub du: f32,
     /// Bounding-box half-width along y, texels.
     pub dv: f32,
+    /// Chords along x (one per texel row).
+    pub rows: Chords,
+    /// Chords along y (one per texel column).
+    pub cols: Chords,
+}
+
+/// The chords of an ellipse `Q < EXTENT^2` along one axis: at distance `h` across
+/// that axis from the centre, the chord is centred at `slope · h` and its half-length
+/// is `sqrt(hw0 - hw1 · h^2)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Chords {
+    /// Offset of the chord's centre per unit of `h`.
+    pub slope: f32,
+    /// Squared half-length at `h = 0`.
+    pub hw0: f32,
+    /// Decrease of the squared half-length per `h^2`.
+    pub hw1: f32,
 }
 
 /// The EWA parameters of one quad: the clamped ellipse and `lambda` before bias.
@@ -142,53 +171,417 @@ pub fn level_conic(plan: &EwaPlan, sx: f64, sy: f64) -> Conic {
     let xy = plan.cov[1] * sx * sy;
     let yy = plan.cov[2] * sy * sy + RECONSTRUCTION;
     let det = (xx * yy - xy * xy).max(1e-12);
+    let e2 = f64::from(EXTENT2);
+    // `Q(x, y) < E^2` at fixed `y`: `x` in `(xy / yy) y ± sqrt((det / yy) (E^2 - y^2 / yy))`
+    // (and symmetrically at fixed `x`).
+    let chords = |across: f64| Chords {
+        slope: (xy / across) as f32,
+        hw0: (det / across * e2) as f32,
+        hw1: (det / (across * across)) as f32,
+    };
     Conic {
         a: (yy / det) as f32,
         b: (-2.0 * xy / det) as f32,
         c: (xx / det) as f32,
         du: (xx.sqrt() as f32 * EXTENT).min(MAX_RADIUS),
         dv: (yy.sqrt() as f32 * EXTENT).min(MAX_RADIUS),
+        rows: chords(yy),
+        cols: chords(xx),
     }
 }
 
-/// Step 4 on one level for one lane centred at texel-space `(u, v)`; `fetch` returns
-/// raw texel values (scaled by `scale` to linear) and counts.
-#[inline]
-fn ewa_lane(
+/// `Q · BIN_SCALE` is the weight-table bin.
+const BIN_SCALE: f32 = WEIGHT_TABLE_SIZE as f32 / EXTENT2;
+
+/// One chord of the ellipse for one lane, in texels relative to the lane's base texel
+/// (`floor` of its centre): texels `pos .. pos + n` along the scan axis on line `line`
+/// across it. `q` is `Q · BIN_SCALE + PAD_OFFSET` at the first texel, stepped by
+/// forward differences (`q += dq; dq += ddq` per texel).
+#[derive(Clone, Copy, Debug)]
+struct Span {
+    line: i32,
+    pos: i32,
+    n: u32,
+    q: f32,
+    dq: f32,
+    ddq: f32,
+}
+
+/// Calls `f` with each non-empty chord of the ellipse `Q(x, y) = a x^2 + b x y + c y^2 <
+/// EXTENT^2` (`x` along the scan axis, `y` across it) centred at `(fx, fy)` (in
+/// `[0, 1)`: the fraction of the centre relative to the base texel, texel centres at
+/// integers), clipped to the bounding box `(dx, dy)`: the texels of testing `Q <
+/// EXTENT^2` over the whole box (up to `f32` rounding of texels on the cut, which
+/// then get weight zero).
+///
+/// Per chord, its ends are solved in closed form (one square root).
+#[inline(always)]
+fn for_each_span(
+    (a, b, c): (f32, f32, f32),
+    ch: &Chords,
+    (fx, fy): (f32, f32),
+    (dx, dy): (f32, f32),
+    mut f: impl FnMut(Span),
+) {
+    let (a, b, c) = (a * BIN_SCALE, b * BIN_SCALE, c * BIN_SCALE);
+    let ddq = 2.0 * a;
+    let (bx0, bx1) = ((fx - dx).ceil(), (fx + dx).floor());
+    let (y0, y1) = (small_int((fy - dy).ceil()), small_int((fy + dy).floor()));
+    for j in y0..=y1 {
+        let h = j as f32 - fy;
+        let t = ch.hw0 - ch.hw1 * h * h;
+        let hw = if t > 0.0 { t } else { 0.0 }.sqrt();
+        let xc = fx + ch.slope * h;
+        let (c0, c1) = ((xc - hw).ceil(), (xc + hw).floor());
+        // A NaN chord fails the comparisons: the box bounds win.
+        let x0 = if c0 > bx0 { c0 } else { bx0 };
+        let x1 = if c1 < bx1 { c1 } else { bx1 };
+        if x0 <= x1 {
+            let d0 = x0 - fx;
+            let pos = small_int(x0);
+            f(Span {
+                line: j,
+                pos,
+                n: (small_int(x1) - pos + 1) as u32,
+                q: (a * d0 + b * h) * d0 + c * h * h + PAD_OFFSET,
+                dq: a * (2.0 * d0 + 1.0) + b * h,
+                ddq,
+            });
+        }
+    }
+}
+
+/// An integer-valued `x` with `|x| < 2^22` as `i32` (adding `1.5 · 2^23` puts it in
+/// the low mantissa bits; cheaper than a saturating cast). The loop's bounds are
+/// within [`MAX_RADIUS`] + 1 of 0.
+#[inline(always)]
+fn small_int(x: f32) -> i32 {
+    const M: f32 = 12_582_912.0;
+    (x + M).to_bits() as i32 - M.to_bits() as i32
+}
+
+/// [`weight_table`] padded for a branch-free lookup from `p = Q · BIN_SCALE +
+/// PAD_OFFSET`: entry `round(p) mod PADDED` (the rounding done by adding [`MAGIC`])
+/// is bin `floor(Q · BIN_SCALE)` inside the cut, bin 0 a little below 0 and zero at
+/// and beyond the cut (a texel the chord's rounding let in), and in bounds for any
+/// `p`.
+fn padded_table() -> &'static [f32; PADDED] {
+    static T: OnceLock<[f32; PADDED]> = OnceLock::new();
+    T.get_or_init(|| {
+        let t = weight_table();
+        core::array::from_fn(|i| match i.checked_sub(PADDED / 2) {
+            None => t[0],
+            Some(b) => t.get(b).copied().unwrap_or(0.0),
+        })
+    })
+}
+
+/// Entries of [`padded_table`].
+const PADDED: usize = 1024;
+
+/// `Q · BIN_SCALE + PAD_OFFSET` rounds to `floor(Q · BIN_SCALE) + PADDED / 2`.
+const PAD_OFFSET: f32 = (PADDED / 2) as f32 - 0.5;
+
+/// `2^23`: adding it to a value in `[0, 2^23)` rounds the value to an integer held in
+/// the low mantissa bits.
+const MAGIC: f32 = 8_388_608.0;
+
+/// The weight of `p = Q · BIN_SCALE + PAD_OFFSET`.
+#[inline(always)]
+fn weight(table: &[f32; PADDED], p: f32) -> f32 {
+    table[((p + MAGIC).to_bits() as usize) & (PADDED - 1)]
+}
+
+/// The running sums of one lane: `sum W (texel - r)`, `sum W`, texels read and the
+/// first texel `r` (the differences make a footprint of equal texels exact: the sum
+/// is exactly zero).
+#[derive(Clone, Copy, Debug)]
+struct Sums {
+    acc: Vec4,
+    total: f32,
+    n: u64,
+    r: Option<Vec4>,
+}
+
+/// Where a lane's texels come from: RGBA8 UNORM bytes (raw `0..=255` values, read by
+/// offset) or any format through [`Level::texel_linear`].
+#[derive(Clone, Copy)]
+enum Source<'a> {
+    Unorm8(&'a [u8]),
+    Linear,
+}
+
+/// The scan of one lane on one level: along rows (`x`) or columns (`y`), whichever
+/// has the fewer chords.
+#[derive(Clone, Copy)]
+struct Scan {
+    /// Scanning columns: the scan axis is `t`.
+    cols: bool,
+    /// Byte strides of one texel along and across the scan axis.
+    stride: (usize, usize),
+}
+
+impl Scan {
+    /// Texel `(x, y)` of position `p` on line `l`.
+    #[inline(always)]
+    fn texel(self, p: u32, l: u32) -> (u32, u32) {
+        if self.cols {
+            (l, p)
+        } else {
+            (p, l)
+        }
+    }
+}
+
+/// Step 4 on one level for one lane centred at texel-space `(u, v)`: the [`Sums`].
+/// Texel values are raw (bytes for [`Source::Unorm8`]); `border` in the same units.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn ewa_lane<C: Counters>(
     lvl: &Level,
-    sampler: &Sampler,
+    src: Source<'_>,
+    (wrap_s, wrap_t): (Wrap, Wrap),
+    table: &[f32; PADDED],
     k: &Conic,
-    u: f32,
-    v: f32,
-    mut fetch: impl FnMut(u32, u32) -> Vec4,
-) -> (DVec4, f64) {
-    let table = weight_table();
-    let (ax, ay) = (lvl.axis_s(), lvl.axis_t());
+    li: u32,
+    (u, v): (f32, f32),
+    border: Vec4,
+    c: &mut C,
+) -> Sums {
+    let mut sums = Sums {
+        acc: Vec4::ZERO,
+        total: 0.0,
+        n: 0,
+        r: None,
+    };
     // Texel centres at i + 1/2: shift so they sit at integers.
     let (u, v) = (u - 0.5, v - 0.5);
     if !(u.is_finite() && v.is_finite()) {
-        return (DVec4::ZERO, 0.0);
+        return sums;
     }
-    let (x0, x1) = ((u - k.du).ceil() as i64, (u + k.du).floor() as i64);
-    let (y0, y1) = ((v - k.dv).ceil() as i64, (v + k.dv).floor() as i64);
-    let mut acc = DVec4::ZERO;
-    let mut total = 0.0f64;
-    for y in y0..=y1 {
-        let dy = (y as f64 - f64::from(v)) as f32;
-        let ty = ay.wrap(sampler.wrap_t, y);
-        for x in x0..=x1 {
-            let dx = (x as f64 - f64::from(u)) as f32;
-            let q = k.a * dx * dx + k.b * dx * dy + k.c * dy * dy;
-            if q < EXTENT2 {
-                let bin = (q * (WEIGHT_TABLE_SIZE as f32 / EXTENT2)) as usize;
-                let w = table[bin.min(WEIGHT_TABLE_SIZE - 1)];
-                let tx = ax.wrap(sampler.wrap_s, x);
-                acc += fetch(tx, ty).as_dvec4() * f64::from(w);
-                total += f64::from(w);
+    let (fu, fv) = (u.floor(), v.floor());
+    // Exact: a float minus its floor.
+    let (uf, vf) = (u - fu, v - fv);
+    let (ui, vi) = (fu as i64, fv as i64);
+    let width = lvl.width() as usize;
+    let (scan, along, across, wraps, base, ch, form, frac, bbox) = if k.dv > k.du {
+        (
+            Scan {
+                cols: true,
+                stride: (width * 4, 4),
+            },
+            lvl.axis_t(),
+            lvl.axis_s(),
+            (wrap_t, wrap_s),
+            (vi, ui),
+            &k.cols,
+            (k.c, k.b, k.a),
+            (vf, uf),
+            (k.dv, k.du),
+        )
+    } else {
+        (
+            Scan {
+                cols: false,
+                stride: (4, width * 4),
+            },
+            lvl.axis_s(),
+            lvl.axis_t(),
+            (wrap_s, wrap_t),
+            (ui, vi),
+            &k.rows,
+            (k.a, k.b, k.c),
+            (uf, vf),
+            (k.du, k.dv),
+        )
+    };
+    let size = along.size();
+    for_each_span(form, ch, frac, bbox, |sp| {
+        let line = across.wrap(wraps.1, base.1.saturating_add(i64::from(sp.line)));
+        let pos = base.0.saturating_add(i64::from(sp.pos));
+        let (mut q, mut dq) = (sp.q, sp.dq);
+        sums.n += u64::from(sp.n);
+        let in_range = pos >= 0 && pos + i64::from(sp.n) <= i64::from(size);
+        match src {
+            // Every wrap mode is the identity inside the level; `Repeat` splits a chord
+            // into in-range runs.
+            Source::Unorm8(bytes) if line != BORDER && (in_range || wraps.0 == Wrap::Repeat) => {
+                let mut p = along.wrap(Wrap::Repeat, pos);
+                let mut left = sp.n;
+                let (mut acc, mut total) = (Vec4::ZERO, 0.0f32);
+                let r = *sums.r.get_or_insert_with(|| {
+                    let o = p as usize * scan.stride.0 + line as usize * scan.stride.1;
+                    texel_to_vec4_raw([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]])
+                });
+                while left > 0 {
+                    let m = left.min(size - p);
+                    let mut o = p as usize * scan.stride.0 + line as usize * scan.stride.1;
+                    for i in 0..m {
+                        let px = &bytes[o..o + 4];
+                        let w = weight(table, q);
+                        acc += (texel_to_vec4_raw([px[0], px[1], px[2], px[3]]) - r) * w;
+                        total += w;
+                        q += dq;
+                        dq += sp.ddq;
+                        o += scan.stride.0;
+                        let (x, y) = scan.texel(p + i, line);
+                        c.texel(li, x, y);
+                    }
+                    left -= m;
+                    p = 0;
+                }
+                sums.acc += acc;
+                sums.total += total;
+            }
+            _ => {
+                let (mut acc, mut total) = (Vec4::ZERO, 0.0f32);
+                for i in pos..pos + i64::from(sp.n) {
+                    let w = weight(table, q);
+                    let p = along.wrap(wraps.0, i);
+                    let t = if p == BORDER || line == BORDER {
+                        c.border(1);
+                        border
+                    } else {
+                        let (x, y) = scan.texel(p, line);
+                        c.texel(li, x, y);
+                        match src {
+                            Source::Unorm8(bytes) => {
+                                texel_to_vec4_raw(Level::fetch_bytes(bytes, width as u32, x, y))
+                            }
+                            Source::Linear => lvl.texel_linear(x, y),
+                        }
+                    };
+                    let r = *sums.r.get_or_insert(t);
+                    acc += (t - r) * w;
+                    total += w;
+                    q += dq;
+                    dq += sp.ddq;
+                }
+                sums.acc += acc;
+                sums.total += total;
             }
         }
+    });
+    sums
+}
+
+/// `base + rel` wrapped by `Repeat` on `axis` (`base` already in range).
+#[inline(always)]
+fn repeat_rel(axis: Axis, base: u32, rel: i32) -> u32 {
+    let i = base as i32 + rel;
+    if axis.is_pot() {
+        i as u32 & (axis.size() - 1)
+    } else {
+        i.rem_euclid(axis.size() as i32) as u32
     }
-    (acc, total)
+}
+
+/// The scan of [`ewa_lane_repeat8`], fixed per quad and level: along rows or (when the
+/// ellipse is taller than wide, so that there are fewer chords) along columns.
+#[derive(Clone, Copy)]
+struct RepeatScan<'a> {
+    bytes: &'a [u8],
+    /// Bytes per texel row.
+    row: usize,
+    /// The scan axis and the axis across it.
+    along: Axis,
+    across: Axis,
+    chords: Chords,
+    /// The conic with `x` along the scan axis.
+    form: (f32, f32, f32),
+    /// Bounding-box half-widths along and across the scan axis.
+    bbox: (f32, f32),
+}
+
+/// [`ewa_lane`] for an RGBA8 UNORM level with `Repeat` on both axes (the common
+/// case): no border, every chord one or more in-range runs of one texel line,
+/// addressed by byte offset; `COLS`: scanning columns. The reference texel `r` is the
+/// texel nearest the centre, always inside the ellipse (its centre is within
+/// `sqrt(1/2)` of the centre and the ellipse reaches at least `0.75` texels from it,
+/// see [`RECONSTRUCTION`]).
+#[inline(always)]
+fn ewa_lane_repeat8<const COLS: bool, C: Counters>(
+    sc: &RepeatScan<'_>,
+    table: &[f32; PADDED],
+    li: u32,
+    (u, v): (f32, f32),
+    c: &mut C,
+) -> Sums {
+    let mut sums = Sums {
+        acc: Vec4::ZERO,
+        total: 0.0,
+        n: 0,
+        r: None,
+    };
+    let (u, v) = (u - 0.5, v - 0.5);
+    if !(u.is_finite() && v.is_finite()) {
+        return sums;
+    }
+    let (u, v) = if COLS { (v, u) } else { (u, v) };
+    let (fu, fv) = (u.floor(), v.floor());
+    let (uf, vf) = (u - fu, v - fv);
+    let (along, across) = (sc.along, sc.across);
+    let base = (
+        along.wrap(Wrap::Repeat, fu as i64),
+        across.wrap(Wrap::Repeat, fv as i64),
+    );
+    let stride = if COLS { sc.row } else { 4 };
+    let line_stride = if COLS { 4 } else { sc.row };
+    let bytes = sc.bytes;
+    let texel_at = |p: u32, l: u32| {
+        let o = p as usize * stride + l as usize * line_stride;
+        texel_to_vec4_raw([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]])
+    };
+    let r = texel_at(
+        repeat_rel(along, base.0, i32::from(uf >= 0.5)),
+        repeat_rel(across, base.1, i32::from(vf >= 0.5)),
+    );
+    let size = along.size();
+    let (mut acc, mut total, mut n) = (Vec4::ZERO, 0.0f32, 0u32);
+    for_each_span(sc.form, &sc.chords, (uf, vf), sc.bbox, |sp| {
+        let line = repeat_rel(across, base.1, sp.line);
+        let mut p = repeat_rel(along, base.0, sp.pos);
+        let (mut q, mut dq) = (sp.q, sp.dq);
+        n += sp.n;
+        let line_off = line as usize * line_stride;
+        let mut left = sp.n;
+        loop {
+            let m = left.min(size - p);
+            let o = line_off + p as usize * stride;
+            if COLS {
+                for i in 0..m as usize {
+                    let o = o + i * stride;
+                    let px = &bytes[o..o + 4];
+                    let w = weight(table, q);
+                    acc += (texel_to_vec4_raw([px[0], px[1], px[2], px[3]]) - r) * w;
+                    total += w;
+                    q += dq;
+                    dq += sp.ddq;
+                    c.texel(li, line, p + i as u32);
+                }
+            } else {
+                let run = &bytes[o..o + m as usize * 4];
+                for (i, px) in run.chunks_exact(4).enumerate() {
+                    let w = weight(table, q);
+                    acc += (texel_to_vec4_raw([px[0], px[1], px[2], px[3]]) - r) * w;
+                    total += w;
+                    q += dq;
+                    dq += sp.ddq;
+                    c.texel(li, p + i as u32, line);
+                }
+            }
+            left -= m;
+            if left == 0 {
+                break;
+            }
+            p = 0;
+        }
+    });
+    sums.acc = acc;
+    sums.total = total;
+    sums.n = u64::from(n);
+    sums.r = Some(r);
+    sums
 }
 
 /// EWA of four lanes on level `li`.
@@ -207,43 +600,57 @@ fn ewa_level4<C: Counters>(
     let k = level_conic(plan, sx, sy);
     let (w, h) = (lvl.axis_s().size_f32(), lvl.axis_t().size_f32());
     let border = Vec4::from(sampler.border.rgba());
+    let wrap = (sampler.wrap_s, sampler.wrap_t);
+    // Raw values to linear: a division, as `texel_to_vec4_raw(t) / 255` (bit-exact for
+    // a footprint of equal texels).
+    let (src, unit, border) = match (lvl.texels(), lvl.format()) {
+        (Texels::Bytes(bytes), Format::Rgba8Unorm) => {
+            (Source::Unorm8(bytes), 255.0, border * 255.0)
+        }
+        _ => (Source::Linear, 1.0, border),
+    };
+    let table = padded_table();
+    let scan = match src {
+        Source::Unorm8(bytes) if wrap == (Wrap::Repeat, Wrap::Repeat) => {
+            let (ax, ay) = (lvl.axis_s(), lvl.axis_t());
+            let row = lvl.width() as usize * 4;
+            Some(if k.dv > k.du {
+                RepeatScan {
+                    bytes,
+                    row,
+                    along: ay,
+                    across: ax,
+                    chords: k.cols,
+                    form: (k.c, k.b, k.a),
+                    bbox: (k.dv, k.du),
+                }
+            } else {
+                RepeatScan {
+                    bytes,
+                    row,
+                    along: ax,
+                    across: ay,
+                    chords: k.rows,
+                    form: (k.a, k.b, k.c),
+                    bbox: (k.du, k.dv),
+                }
+            })
+        }
+        _ => None,
+    };
     let (s, t) = (s.to_array(), t.to_array());
     for_live_lanes(mask, |i| {
-        let (u, v) = (s[i] * w, t[i] * h);
-        let mut taps = 0u64;
-        let (acc, total) = match (lvl.texels(), lvl.format()) {
-            (Texels::Bytes(bytes), Format::Rgba8Unorm) => {
-                let width = lvl.width();
-                let border = border * 255.0;
-                let (acc, total) = ewa_lane(lvl, sampler, &k, u, v, |x, y| {
-                    taps += 1;
-                    if x == BORDER || y == BORDER {
-                        c.border(1);
-                        border
-                    } else {
-                        c.texel(li, x, y);
-                        texel_to_vec4_raw(Level::fetch_bytes(bytes, width, x, y))
-                    }
-                });
-                (acc / 255.0, total)
-            }
-            _ => ewa_lane(lvl, sampler, &k, u, v, |x, y| {
-                taps += 1;
-                if x == BORDER || y == BORDER {
-                    c.border(1);
-                    border
-                } else {
-                    c.texel(li, x, y);
-                    lvl.texel_linear(x, y)
-                }
-            }),
+        let uv = (s[i] * w, t[i] * h);
+        let sums = match (src, &scan) {
+            (_, Some(sc)) if k.dv > k.du => ewa_lane_repeat8::<true, C>(sc, table, li, uv, c),
+            (_, Some(sc)) => ewa_lane_repeat8::<false, C>(sc, table, li, uv, c),
+            _ => ewa_lane(lvl, src, wrap, table, &k, li, uv, border, c),
         };
         // The bilinear unit takes four texels per operation.
-        c.taps(taps.div_ceil(4));
-        if total > 0.0 {
-            (acc / total).as_vec4()
-        } else {
-            Vec4::ZERO
+        c.taps(sums.n.div_ceil(4));
+        match sums.r {
+            Some(r) if sums.total > 0.0 => (r + sums.acc / sums.total) / unit,
+            _ => Vec4::ZERO,
         }
     })
 }
@@ -283,6 +690,209 @@ impl QuadKernel for EwaKernel {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::DVec4;
+
+    /// The texel loop before row spans (kept as the reference of the fast path): the
+    /// whole bounding box, `Q` evaluated per texel, `f64` sums.
+    fn reference_lane(
+        lvl: &Level,
+        sampler: &Sampler,
+        k: &Conic,
+        u: f32,
+        v: f32,
+        mut fetch: impl FnMut(u32, u32) -> Vec4,
+    ) -> (DVec4, f64, u64) {
+        let table = weight_table();
+        let (ax, ay) = (lvl.axis_s(), lvl.axis_t());
+        let (u, v) = (u - 0.5, v - 0.5);
+        if !(u.is_finite() && v.is_finite()) {
+            return (DVec4::ZERO, 0.0, 0);
+        }
+        let (x0, x1) = ((u - k.du).ceil() as i64, (u + k.du).floor() as i64);
+        let (y0, y1) = ((v - k.dv).ceil() as i64, (v + k.dv).floor() as i64);
+        let mut acc = DVec4::ZERO;
+        let mut total = 0.0f64;
+        let mut n = 0;
+        for y in y0..=y1 {
+            let dy = (y as f64 - f64::from(v)) as f32;
+            let ty = ay.wrap(sampler.wrap_t, y);
+            for x in x0..=x1 {
+                let dx = (x as f64 - f64::from(u)) as f32;
+                let q = k.a * dx * dx + k.b * dx * dy + k.c * dy * dy;
+                if q < EXTENT2 {
+                    let bin = (q * (WEIGHT_TABLE_SIZE as f32 / EXTENT2)) as usize;
+                    let w = table[bin.min(WEIGHT_TABLE_SIZE - 1)];
+                    let tx = ax.wrap(sampler.wrap_s, x);
+                    acc += fetch(tx, ty).as_dvec4() * f64::from(w);
+                    total += f64::from(w);
+                    n += 1;
+                }
+            }
+        }
+        (acc, total, n)
+    }
+
+    /// [`EwaKernel::sample4`] on the reference loop, with the texels read.
+    fn reference_sample4(
+        tex: &Texture,
+        sampler: &Sampler,
+        s: Vec4,
+        t: Vec4,
+        j: &Jacobian,
+        mask: u8,
+    ) -> ([Vec4; 4], u64) {
+        let plan = ewa_plan(j, sampler.effective_max_anisotropy());
+        let choice = select_levels(
+            final_lod(plan.lambda_base, sampler),
+            sampler,
+            tex.level_count(),
+        );
+        let mut fetched = 0;
+        let mut level = |li: u32| {
+            let base = tex.level(sampler.base_level);
+            let lvl = tex.level(li);
+            let sx = f64::from(lvl.width()) / f64::from(base.width());
+            let sy = f64::from(lvl.height()) / f64::from(base.height());
+            let k = level_conic(&plan, sx, sy);
+            let (w, h) = (lvl.axis_s().size_f32(), lvl.axis_t().size_f32());
+            let border = Vec4::from(sampler.border.rgba());
+            for_live_lanes(mask, |i| {
+                let (u, v) = (s[i] * w, t[i] * h);
+                let (acc, total, n) = reference_lane(lvl, sampler, &k, u, v, |x, y| {
+                    if x == BORDER || y == BORDER {
+                        border
+                    } else {
+                        lvl.texel_linear(x, y)
+                    }
+                });
+                fetched += n;
+                if total > 0.0 {
+                    (acc / total).as_vec4()
+                } else {
+                    Vec4::ZERO
+                }
+            })
+        };
+        let a = level(choice.lo);
+        if !choice.blends() {
+            return (a, fetched);
+        }
+        let b = level(choice.hi);
+        let w = choice.weight as f32 / (1u32 << choice.bits) as f32;
+        (for_live_lanes(mask, |i| a[i] + (b[i] - a[i]) * w), fetched)
+    }
+
+    /// A small xorshift generator (tests only).
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn range(&mut self, lo: f64, hi: f64) -> f32 {
+            (lo + (hi - lo) * self.next()) as f32
+        }
+    }
+
+    /// The row-span loop reads the reference's texels (up to texels on the cut) and
+    /// returns its results: on random footprints (all wrap modes, UNORM8 and float
+    /// textures, anisotropy up to the limit and beyond), every lane within 2e-3 of
+    /// the reference (a texel on the cut or on a weight-bin boundary moved by
+    /// rounding) and 99 % of lanes within 1e-5; texel counts equal to within 0.1 %.
+    #[test]
+    fn row_spans_match_the_bounding_box_reference() {
+        use crate::counters::FetchCounters;
+        use crate::sampler::{AnisoMethod, BorderColor, Wrap};
+        let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+        let noise = |seed: u32| {
+            move |x: u32, y: u32| {
+                let h = (x.wrapping_mul(73_856_093) ^ y.wrapping_mul(19_349_663) ^ seed)
+                    .wrapping_mul(2_654_435_761);
+                h.to_le_bytes()
+            }
+        };
+        let textures = [
+            Texture::from_fn(256, 256, noise(1)).unwrap(),
+            Texture::from_fn(100, 37, noise(2)).unwrap(),
+            Texture::from_rgba8_as(
+                64,
+                32,
+                (0..64 * 32 * 4).map(|i| (i * 7919 % 256) as u8).collect(),
+                Format::Rgba8Srgb,
+            )
+            .unwrap(),
+            Texture::from_rgba32f(
+                64,
+                64,
+                (0..64 * 64 * 4)
+                    .map(|i| ((i * 7919) % 1000) as f32 / 500.0 - 0.5)
+                    .collect(),
+            )
+            .unwrap(),
+        ];
+        let modes = [
+            Wrap::Repeat,
+            Wrap::MirroredRepeat,
+            Wrap::ClampToEdge,
+            Wrap::ClampToBorder,
+            Wrap::MirrorClampToEdge,
+        ];
+        let (mut lanes, mut close, mut worst) = (0u64, 0u64, 0.0f32);
+        let (mut fast_n, mut ref_n) = (0u64, 0u64);
+        for i in 0..20_000u32 {
+            let tex = &textures[i as usize % textures.len()];
+            let mut smp = Sampler::anisotropic(
+                modes[(i / 3) as usize % modes.len()],
+                AnisoMethod::Ewa,
+                [1.0, 4.0, 16.0, 64.0][(i / 15) as usize % 4],
+            );
+            smp.border = BorderColor::Custom([0.25, 0.5, 0.75, 1.0]);
+            let (w, h) = (tex.width() as f64, tex.height() as f64);
+            // Footprints from 1/8 texel to 200 texels per pixel, any direction.
+            let scale = 2.0f64.powf(f64::from(rng.range(-3.0, 7.6)));
+            let ang = f64::from(rng.range(0.0, 6.3));
+            let aniso = 2.0f64.powf(f64::from(rng.range(0.0, 7.0)));
+            let (c, s_) = (ang.cos(), ang.sin());
+            let j = Jacobian {
+                ux: (scale * aniso * c) as f32,
+                vx: (scale * aniso * s_) as f32,
+                uy: (-scale * s_) as f32,
+                vy: (scale * c) as f32,
+            };
+            let s0 = f64::from(rng.range(-3.0, 4.0));
+            let t0 = f64::from(rng.range(-3.0, 4.0));
+            let s = Vec4::from_array(core::array::from_fn(|k| {
+                (s0 + f64::from(j.ux) * (k & 1) as f64 / w + f64::from(j.uy) * (k >> 1) as f64 / w)
+                    as f32
+            }));
+            let t = Vec4::from_array(core::array::from_fn(|k| {
+                (t0 + f64::from(j.vx) * (k & 1) as f64 / h + f64::from(j.vy) * (k >> 1) as f64 / h)
+                    as f32
+            }));
+            let mut cnt = FetchCounters::default();
+            let fast =
+                EwaKernel::sample4(tex, &smp, s, t, &Footprint::Jacobian(j), 0b1111, &mut cnt);
+            let (want, n) = reference_sample4(tex, &smp, s, t, &j, 0b1111);
+            fast_n += cnt.texel_fetches + cnt.border_texels;
+            ref_n += n;
+            for (a, b) in fast.iter().zip(&want) {
+                let d = (*a - *b).abs().max_element();
+                lanes += 1;
+                close += u64::from(d <= 1e-5);
+                worst = worst.max(d);
+            }
+        }
+        assert!(worst <= 2e-3, "worst lane {worst}");
+        assert!(
+            close * 100 >= lanes * 99,
+            "{close} of {lanes} lanes within 1e-5"
+        );
+        let rel = (fast_n as f64 - ref_n as f64).abs() / ref_n as f64;
+        assert!(rel < 1e-3, "texels {fast_n} vs {ref_n}");
+    }
 
     #[test]
     fn weight_table_is_a_normalised_gaussian() {
