@@ -66,16 +66,22 @@ pub const WEIGHT_TABLE_SIZE: usize = 256;
 /// `r = 1.5`, i.e. 3 σ: the pixel filter of a Gaussian-filtered ground truth
 /// (σ = 0.5 px truncated at 1.5 px). Heckbert's and pbrt's cut at `r = 1` (2 σ) drops
 /// 14 % of the Gaussian's mass: on `plane` against that ground truth it measured
-/// 32.8 dB, against 35.0 dB with this cut (and 38.8 dB with [`RECONSTRUCTION`] = 1/4
-/// instead of Heckbert's 1).
+/// 32.8 dB, against 35.0 dB with this cut (38.8 dB with [`RECONSTRUCTION`] = 1/4
+/// instead of Heckbert's 1, 40.2 dB with today's 1/3).
 pub const EXTENT: f32 = 1.5;
 
-/// The reconstruction filter's covariance added to the footprint's, in texels² of the
-/// level (Heckbert's "higher quality" EWA adds 1). With the cut at [`EXTENT`], any
-/// ellipse then reaches at least `EXTENT * sqrt(RECONSTRUCTION)` texels from its centre,
-/// and since every point is within `sqrt(1/2)` of a texel centre, `RECONSTRUCTION >=
-/// 1/2 / EXTENT^2` guarantees a non-empty loop.
-pub const RECONSTRUCTION: f64 = 0.25;
+/// The reconstruction filter's covariance added to the footprint's, in squared
+/// elliptical radii of the level's texels (Heckbert's "higher quality" EWA adds 1).
+/// The weight `exp(-2 r^2)` turns a covariance `c` into a Gaussian of variance `c / 4`
+/// texels², so `1/3` gives `1/12`: the variance of a unit box, i.e. the texel taken as
+/// the square it covers — the signal a texture's texels stand for, and the one the
+/// ground truth integrates. (Measured on `plane` against the Gaussian ground truth,
+/// rows 494–1079: 38.80 dB with Heckbert-style `1/4`-variance `1/16`, 40.16 dB with
+/// `1/3`; the near, magnified rows gain most, they were too sharp.) With the cut at
+/// [`EXTENT`], any ellipse reaches at least `EXTENT * sqrt(RECONSTRUCTION)` texels
+/// from its centre, and since every point is within `sqrt(1/2)` of a texel centre,
+/// `RECONSTRUCTION >= 1/2 / EXTENT^2` guarantees a non-empty loop.
+pub const RECONSTRUCTION: f64 = 1.0 / 3.0;
 
 /// `EXTENT^2`: texels with `Q < EXTENT2` are inside.
 const EXTENT2: f32 = EXTENT * EXTENT;
@@ -497,7 +503,7 @@ struct RepeatScan<'a> {
 /// case): no border, every chord one or more in-range runs of one texel line,
 /// addressed by byte offset; `COLS`: scanning columns. The reference texel `r` is the
 /// texel nearest the centre, always inside the ellipse (its centre is within
-/// `sqrt(1/2)` of the centre and the ellipse reaches at least `0.75` texels from it,
+/// `sqrt(1/2)` of the centre and the ellipse reaches at least `0.87` texels from it,
 /// see [`RECONSTRUCTION`]).
 #[inline(always)]
 fn ewa_lane_repeat8<const COLS: bool, C: Counters>(
@@ -938,17 +944,18 @@ mod tests {
         );
         assert!((p.cov[2] - 4.0).abs() < 1e-9);
         assert_eq!(p.lambda_base, 1.0);
-        // Conic at level 1 (scale 1/2): cov diag(16 + 1/4, 1 + 1/4) -> A = 4/65, C = 4/5;
+        // Conic at level 1 (scale 1/2): cov diag(16 + 1/3, 1 + 1/3) -> A = 3/49, C = 3/4;
         // the box reaches 1.5 radii.
         let k = level_conic(&p, 0.5, 0.5);
-        assert!((k.a - 4.0 / 65.0).abs() < 1e-7 && k.b.abs() < 1e-7 && (k.c - 0.8).abs() < 1e-7);
-        assert!((k.du - 1.5 * 16.25f32.sqrt()).abs() < 1e-5);
-        assert!((k.dv - 1.5 * 1.25f32.sqrt()).abs() < 1e-5);
-        // Zero Jacobian: the reconstruction filter alone, radius sqrt(1/4) = 1/2 texel,
-        // cut at 0.75 texel: every point is within sqrt(1/2) < 0.75 of a texel centre.
+        assert!((k.a - 3.0 / 49.0).abs() < 1e-7 && k.b.abs() < 1e-7 && (k.c - 0.75).abs() < 1e-7);
+        assert!((k.du - 1.5 * (49.0f32 / 3.0).sqrt()).abs() < 1e-5);
+        assert!((k.dv - 1.5 * (4.0f32 / 3.0).sqrt()).abs() < 1e-5);
+        // Zero Jacobian: the reconstruction filter alone, radius sqrt(1/3) texel, cut at
+        // 1.5 sqrt(1/3) = 0.87 texel: every point is within sqrt(1/2) < 0.87 of a texel
+        // centre.
         let p = ewa_plan(&Jacobian::default(), 16.0);
         let k = level_conic(&p, 1.0, 1.0);
-        assert_eq!((k.a, k.b, k.c), (4.0, 0.0, 4.0));
+        assert!((k.a - 3.0).abs() < 1e-6 && k.b == 0.0 && (k.c - 3.0).abs() < 1e-6);
         assert!(EXTENT * (RECONSTRUCTION as f32).sqrt() > 0.5f32.sqrt());
     }
 }
