@@ -2,9 +2,9 @@
 //! reconstruction kernel ([`texunit::kernel::Kernel1d`]) used as a tensor
 //! product `k(x)·k(y)`.
 //!
-//! * Supersampled grids ([`resolve_grid`]) are filtered separably: each sample
-//!   row is filtered horizontally into f32, then output rows combine those
-//!   vertically. Sample `s` of an axis sits at `s + ½` sample units and output
+//! * Supersampled grids ([`resolve_grid`]) are filtered separably: per output
+//!   row, the vertical taps are summed straight from the sample bytes into one
+//!   f32 row, then the horizontal taps reduce that row to output pixels. Sample `s` of an axis sits at `s + ½` sample units and output
 //!   pixel `o` at `(o + ½)·K`, so a tap's distance is `(s + ½)/K − (o + ½)`
 //!   output pixels. Jittered samples are weighted by their stratum, not their
 //!   displaced position: that keeps the filter separable and periodic.
@@ -135,7 +135,8 @@ impl Decode {
 
 /// The taps of every output position along one axis: output `o` reads
 /// samples `start[o]..start[o] + len[o]` with weights
-/// `weights[offset[o]..offset[o] + len[o]]` (normalised, summing to 1).
+/// `weights[offset[o]..offset[o] + len[o]]` (normalised, summing to 1;
+/// outputs with the same window share one copy).
 ///
 /// A padded copy gives every output the same tap count (the largest), with
 /// zero weights where an output has fewer taps, so the hot loop has one trip
@@ -176,10 +177,25 @@ impl AxisTaps {
         };
         let mut dist = Vec::new();
         let mut w = Vec::new();
+        // The previous output's window relative to its first sample: an
+        // output with the same window has bit-identical distances (`s + ½ −
+        // centre` is exact), so the same weights, without evaluating the
+        // kernel again (every interior output).
+        let mut prev: Option<(f64, i64, usize, usize)> = None;
         for o in 0..n_out {
             let centre = (f64::from(o) + 0.5) * kf;
             let lo = ((centre - r * kf - 0.5).floor() as i64).max(0);
             let hi = ((centre + r * kf - 0.5).ceil() as i64).min(n_in - 1);
+            let rel = lo as f64 + 0.5 - centre;
+            if let Some((p_rel, p_len, first, count)) = prev {
+                if p_rel == rel && p_len == hi - lo {
+                    let off = taps.offset[o as usize - 1];
+                    taps.start.push(lo as usize + first);
+                    taps.len.push(count);
+                    taps.offset.push(off);
+                    continue;
+                }
+            }
             dist.clear();
             dist.extend((lo..=hi).map(|s| ((s as f64 + 0.5 - centre) / kf) as f32));
             w.clear();
@@ -193,6 +209,7 @@ impl AxisTaps {
             taps.len.push(last + 1 - first);
             taps.offset.push(taps.weights.len());
             taps.weights.extend_from_slice(&w[first..=last]);
+            prev = Some((rel, hi - lo, first, last + 1 - first));
         }
         // Pad to the widest output; shift a window that would run past the
         // last sample back (len ≤ n_in, so the widest fits).
@@ -244,27 +261,251 @@ impl AxisTaps {
     /// Total taps over all outputs (work per row or column).
     #[must_use]
     pub fn total(&self) -> usize {
-        self.weights.len()
+        self.len.iter().sum()
     }
 }
 
 /// Per-frame choice of how sample bytes are turned into filter-space values
 /// (monomorphised: no per-sample branch).
 trait RowDecode: Sync {
-    /// `acc[i] += w · value(bytes[i])` for a flattened RGBA row.
-    fn add_row(&self, acc: &mut [f32], bytes: &[u8], w: f32);
+    /// The vertical pass: value `i` of the flattened RGBA rows gets
+    /// `Σ_j w[j] · value(rows[j][i])`, summed in the order `j = 0, 1, …`, and
+    /// is stored in `planes` in [`Planes`] order (every row at least
+    /// `4 · planes.samples()` bytes long).
+    fn vertical(&self, planes: &mut Planes, rows: &[&[u8]], w: &[f32]);
+
+    /// [`Self::vertical`] for two output rows at once, `a` with taps
+    /// `rows[..wa.len()]`, `b` with `rows[db..db + wb.len()]` (`db ≤ rows.len()
+    /// − wb.len()`, `wa.len() ≤ db + wb.len()`): each shared row is decoded once
+    /// for both. Every value's sum is the same as [`Self::vertical`]'s.
+    fn vertical2(
+        &self,
+        pa: &mut Planes,
+        pb: &mut Planes,
+        rows: &[&[u8]],
+        wa: &[f32],
+        wb: &[f32],
+        db: usize,
+    );
 
     /// One sample in filter space (before [`Self::finish`]'s scaling).
     fn get(&self, p: [u8; 4]) -> Vec4;
 
-    /// Four rows at once (one pass over `acc` instead of four).
-    fn add_rows4(&self, acc: &mut [f32], rows: [&[u8]; 4], w: [f32; 4]) {
-        for (r, wi) in rows.into_iter().zip(w) {
-            self.add_row(acc, r, wi);
-        }
-    }
     /// Filter-space RGBA → output bytes (clamped, rounded).
     fn finish(&self, v: Vec4) -> [u8; 4];
+
+    /// [`Self::finish`] for [`GROUP`] pixels.
+    #[inline]
+    fn finish_group(&self, sum: &[f32; 4 * GROUP], out: &mut [[u8; 4]]) {
+        for (o, v) in out.iter_mut().zip(sum.chunks_exact(4)) {
+            *o = self.finish(Vec4::from_slice(v));
+        }
+    }
+}
+
+/// One vertically filtered row of `K·W` RGBA samples, stored phase-major:
+/// plane `φ < K` holds samples `φ, φ + K, φ + 2K, …` (W each). An output
+/// pixel's `t`-th horizontal tap is then at the same plane index in every
+/// plane for `W` consecutive output pixels, so `GROUP` neighbouring outputs
+/// read one contiguous run per tap.
+struct Planes {
+    k: usize,
+    w: usize,
+    v: Vec<f32>,
+}
+
+impl Planes {
+    fn new(k: usize, w: usize) -> Self {
+        Self {
+            k,
+            w,
+            v: vec![0.0; 4 * k * w],
+        }
+    }
+
+    /// Another row of the same shape.
+    fn clone_empty(&self) -> Self {
+        Self::new(self.k, self.w)
+    }
+
+    /// Samples per row (`K·W`).
+    fn samples(&self) -> usize {
+        self.k * self.w
+    }
+
+    /// Offset of sample `n`'s RGBA in `v`.
+    #[inline]
+    fn at(&self, n: usize) -> usize {
+        4 * ((n % self.k) * self.w + n / self.k)
+    }
+
+    /// Stores the RGBA values of samples `n0..n0 + B/4` (`n0` a multiple of
+    /// `B/4`); `(phase, idx)` is sample `n0`'s place, advanced past the block.
+    #[inline(always)]
+    fn store<const B: usize>(
+        &mut self,
+        n0: usize,
+        sum: &[f32; B],
+        phase: &mut usize,
+        idx: &mut usize,
+    ) {
+        match self.k {
+            1 => self.store_k::<1, B>(n0, sum),
+            2 => self.store_k::<2, B>(n0, sum),
+            4 => self.store_k::<4, B>(n0, sum),
+            8 => self.store_k::<8, B>(n0, sum),
+            _ => {
+                for v in sum.chunks_exact(4) {
+                    let d = 4 * (*phase * self.w + *idx);
+                    self.v[d..d + 4].copy_from_slice(v);
+                    *phase += 1;
+                    if *phase == self.k {
+                        *phase = 0;
+                        *idx += 1;
+                    }
+                }
+                return;
+            }
+        }
+        // K divides the block's sample count: the next block starts at phase 0.
+        *phase = 0;
+        *idx = (n0 + B / 4) / self.k;
+    }
+
+    /// [`Self::store`] for K dividing `B/4`: each plane gets `B/(4K)`
+    /// consecutive samples.
+    #[inline(always)]
+    fn store_k<const K: usize, const B: usize>(&mut self, n0: usize, sum: &[f32; B]) {
+        let per = B / 4 / K;
+        let idx0 = n0 / K;
+        for phase in 0..K {
+            let at = 4 * (phase * self.w + idx0);
+            let dst = &mut self.v[at..at + 4 * per];
+            for (i, d) in dst.chunks_exact_mut(4).enumerate() {
+                let q = 4 * (i * K + phase);
+                d.copy_from_slice(&sum[q..q + 4]);
+            }
+        }
+    }
+}
+
+/// Values per block of the vertical pass: 64 f32 sums are eight AVX2
+/// registers, which stay in registers while every row's tap is added.
+const BLOCK: usize = 64;
+
+/// The vertical pass, blocked: for each run of [`BLOCK`] values, all taps are
+/// summed in registers and the result is stored once (instead of one load and
+/// store per tap). `step(sum, byte, channel, w)` adds one tap; the order of
+/// the taps per value is `rows`' order, whatever the blocking.
+#[inline(always)]
+fn vertical_blocked(
+    planes: &mut Planes,
+    rows: &[&[u8]],
+    w: &[f32],
+    step: impl Fn(f32, u8, usize, f32) -> f32,
+) {
+    let n = 4 * planes.samples();
+    // Sample `n` of the block: plane `phase`, index `idx`, stepped without
+    // a division per sample.
+    let (mut phase, mut idx) = (0, 0);
+    for at in (0..n - n % BLOCK).step_by(BLOCK) {
+        let mut sum = [0f32; BLOCK];
+        for (row, &wj) in rows.iter().zip(w) {
+            let src: &[u8; BLOCK] = row[at..at + BLOCK].try_into().expect("block");
+            for (i, (s, &v)) in sum.iter_mut().zip(src).enumerate() {
+                *s = step(*s, v, i % 4, wj);
+            }
+        }
+        planes.store(at / 4, &sum, &mut phase, &mut idx);
+    }
+    for i in n - n % BLOCK..n {
+        let mut s = 0.0;
+        for (row, &wj) in rows.iter().zip(w) {
+            s = step(s, row[i], i % 4, wj);
+        }
+        let d = planes.at(i / 4) + i % 4;
+        planes.v[d] = s;
+    }
+}
+
+/// Values per block of [`vertical_pair`]: 2 × 32 f32 sums, eight AVX2
+/// registers.
+const BLOCK2: usize = 32;
+
+/// [`vertical_blocked`] for two output rows sharing sample rows (see
+/// [`RowDecode::vertical2`]): `value(byte, channel)` decodes a shared row's
+/// block once, `tap(sum, value, w)` adds it to each row that uses it, in row
+/// order.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn vertical_pair(
+    pa: &mut Planes,
+    pb: &mut Planes,
+    rows: &[&[u8]],
+    wa: &[f32],
+    wb: &[f32],
+    db: usize,
+    value: impl Fn(u8, usize) -> f32,
+    tap: impl Fn(f32, f32, f32) -> f32,
+) {
+    let n = 4 * pa.samples();
+    let (la, lb) = (wa.len(), wb.len());
+    // Rows of a only, of both, of b only (a row between the two, if the
+    // ranges do not meet, is used by neither).
+    let only_a = 0..la.min(db);
+    let both = db..la.max(db);
+    let only_b = la.max(db)..db + lb;
+    // Each phase as zipped slices: no index checks per row.
+    let a_rows = rows[only_a.clone()].iter().zip(&wa[only_a]);
+    let ab_rows = rows[both.clone()]
+        .iter()
+        .zip(&wa[both.clone()])
+        .zip(&wb[both.start - db..both.end - db]);
+    let b_rows = rows[only_b.clone()]
+        .iter()
+        .zip(&wb[only_b.start - db..only_b.end - db]);
+    let (mut phase, mut idx) = (0, 0);
+    for at in (0..n - n % BLOCK2).step_by(BLOCK2) {
+        let (mut sa, mut sb) = ([0f32; BLOCK2], [0f32; BLOCK2]);
+        let block = |row: &[u8]| -> [f32; BLOCK2] {
+            let src: &[u8; BLOCK2] = row[at..at + BLOCK2].try_into().expect("block");
+            std::array::from_fn(|i| value(src[i], i % 4))
+        };
+        for (row, &w0) in a_rows.clone() {
+            let v = block(row);
+            for (s, &x) in sa.iter_mut().zip(&v) {
+                *s = tap(*s, x, w0);
+            }
+        }
+        for ((row, &w0), &w1) in ab_rows.clone() {
+            let v = block(row);
+            for ((s0, s1), &x) in sa.iter_mut().zip(sb.iter_mut()).zip(&v) {
+                *s0 = tap(*s0, x, w0);
+                *s1 = tap(*s1, x, w1);
+            }
+        }
+        for (row, &w1) in b_rows.clone() {
+            let v = block(row);
+            for (s, &x) in sb.iter_mut().zip(&v) {
+                *s = tap(*s, x, w1);
+            }
+        }
+        let (mut ph, mut ix) = (phase, idx);
+        pa.store(at / 4, &sa, &mut ph, &mut ix);
+        pb.store(at / 4, &sb, &mut phase, &mut idx);
+    }
+    for i in n - n % BLOCK2..n {
+        let (mut s0, mut s1) = (0.0, 0.0);
+        for (row, &wj) in rows.iter().zip(wa) {
+            s0 = tap(s0, value(row[i], i % 4), wj);
+        }
+        for (row, &wj) in rows[db..].iter().zip(wb) {
+            s1 = tap(s1, value(row[i], i % 4), wj);
+        }
+        let d = pa.at(i / 4) + i % 4;
+        pa.v[d] = s0;
+        pb.v[d] = s1;
+    }
 }
 
 /// Linear UNORM: accumulate the bytes themselves and divide by 255 once at
@@ -282,35 +523,53 @@ impl RowDecode for LinearBytes {
         )
     }
 
+    /// One fused multiply-add per tap and value (a single instruction on the
+    /// x86-64-v3 target); the result is the same on every thread.
     #[inline]
-    fn add_row(&self, acc: &mut [f32], bytes: &[u8], w: f32) {
-        // One fused multiply-add per value (a single instruction on the
-        // x86-64-v3 target); the result is the same on every thread.
-        for (a, &b) in acc.iter_mut().zip(bytes) {
-            *a = f32::from(b).mul_add(w, *a);
-        }
+    fn vertical(&self, planes: &mut Planes, rows: &[&[u8]], w: &[f32]) {
+        vertical_blocked(planes, rows, w, |s, b, _, wj| f32::from(b).mul_add(wj, s));
     }
 
-    /// The vertical pass is bound by loads and stores of `acc`: taking four
-    /// rows per pass cuts that traffic by four (the sum order per value stays
-    /// fixed, so results do not depend on threads).
     #[inline]
-    fn add_rows4(&self, acc: &mut [f32], rows: [&[u8]; 4], w: [f32; 4]) {
-        let n = acc.len();
-        let (r0, r1, r2, r3) = (&rows[0][..n], &rows[1][..n], &rows[2][..n], &rows[3][..n]);
-        for i in 0..n {
-            let mut a = acc[i];
-            a = f32::from(r0[i]).mul_add(w[0], a);
-            a = f32::from(r1[i]).mul_add(w[1], a);
-            a = f32::from(r2[i]).mul_add(w[2], a);
-            a = f32::from(r3[i]).mul_add(w[3], a);
-            acc[i] = a;
-        }
+    fn vertical2(
+        &self,
+        pa: &mut Planes,
+        pb: &mut Planes,
+        rows: &[&[u8]],
+        wa: &[f32],
+        wb: &[f32],
+        db: usize,
+    ) {
+        vertical_pair(
+            pa,
+            pb,
+            rows,
+            wa,
+            wb,
+            db,
+            |b, _| f32::from(b),
+            |s, v, wj| v.mul_add(wj, s),
+        );
     }
 
     #[inline]
     fn finish(&self, v: Vec4) -> [u8; 4] {
         to_rgba8(v / 255.0)
+    }
+
+    /// [`to_rgba8`]`(v / 255)` lane by lane, the same operations in the same
+    /// order (NaN → 0, clamp, `· 255 + 2²³`, low byte), so the compiler can
+    /// use 8-wide instructions across pixels.
+    #[inline]
+    fn finish_group(&self, sum: &[f32; 4 * GROUP], out: &mut [[u8; 4]]) {
+        let bytes: [u8; 4 * GROUP] = std::array::from_fn(|i| {
+            let c = sum[i] / 255.0;
+            let c = if c.is_nan() { 0.0 } else { c };
+            (c.clamp(0.0, 1.0) * 255.0 + 8_388_608.0).to_bits() as u8
+        });
+        for (o, b) in out.iter_mut().zip(bytes.chunks_exact(4)) {
+            o.copy_from_slice(b);
+        }
     }
 }
 
@@ -324,13 +583,45 @@ impl RowDecode for SrgbBytes {
     }
 
     #[inline]
-    fn add_row(&self, acc: &mut [f32], bytes: &[u8], w: f32) {
-        for (a4, b4) in acc.chunks_exact_mut(4).zip(bytes.chunks_exact(4)) {
-            a4[0] += w * self.0.rgb[b4[0] as usize];
-            a4[1] += w * self.0.rgb[b4[1] as usize];
-            a4[2] += w * self.0.rgb[b4[2] as usize];
-            a4[3] += w * self.0.alpha[b4[3] as usize];
-        }
+    fn vertical(&self, planes: &mut Planes, rows: &[&[u8]], w: &[f32]) {
+        let (rgb, alpha) = (&self.0.rgb, &self.0.alpha);
+        vertical_blocked(planes, rows, w, |s, b, c, wj| {
+            s + wj
+                * if c == 3 {
+                    alpha[b as usize]
+                } else {
+                    rgb[b as usize]
+                }
+        });
+    }
+
+    #[inline]
+    fn vertical2(
+        &self,
+        pa: &mut Planes,
+        pb: &mut Planes,
+        rows: &[&[u8]],
+        wa: &[f32],
+        wb: &[f32],
+        db: usize,
+    ) {
+        let (rgb, alpha) = (&self.0.rgb, &self.0.alpha);
+        vertical_pair(
+            pa,
+            pb,
+            rows,
+            wa,
+            wb,
+            db,
+            |b, c| {
+                if c == 3 {
+                    alpha[b as usize]
+                } else {
+                    rgb[b as usize]
+                }
+            },
+            |s, v, wj| s + wj * v,
+        );
     }
 
     #[inline]
@@ -343,11 +634,15 @@ impl RowDecode for SrgbBytes {
 /// cells) to `out_w × out_h` pixels, separably.
 ///
 /// Per output row, the vertical taps are summed first, straight from the
-/// sample bytes into one f32 row of `K·out_w` RGBA values (a streaming
-/// multiply-add), then the horizontal taps reduce that row to `out_w` pixels.
-/// Consecutive output rows share most of their sample rows, so a task takes
-/// several rows and the shared rows stay in cache: the sample buffer is read
-/// from memory about once.
+/// sample bytes into one f32 row of `K·out_w` RGBA values, then the
+/// horizontal taps reduce that row to `out_w` pixels. Consecutive output rows
+/// share most of their sample rows, so a task takes several rows and the
+/// shared rows stay in cache: the sample buffer is read from memory about
+/// once. The hot loops (see [`vertical_pair`], [`RowPlan`]) keep their sums
+/// in registers, decode a sample row once for two output rows, and filter 16
+/// interior pixels per horizontal tap; each value still sums its taps in tap
+/// order with the same operations, so the output is the same bit for bit as a
+/// plain per-row, per-pixel loop, on any number of threads.
 ///
 /// # Errors
 /// [`ResolveError`] for an invalid kernel or a buffer of the wrong shape.
@@ -375,9 +670,10 @@ pub fn resolve_grid(
     let tx = AxisTaps::new(kernel, k, out_w)?;
     let ty = AxisTaps::new(kernel, k, out_h)?;
     let pixels = match encoding {
-        Encoding::Linear => grid_rows(buf, out_w, out_h, &tx, &ty, &LinearBytes),
+        Encoding::Linear => grid_rows(buf, k, out_w, out_h, &tx, &ty, &LinearBytes),
         Encoding::Srgb => grid_rows(
             buf,
+            k,
             out_w,
             out_h,
             &tx,
@@ -393,6 +689,7 @@ const ROWS_PER_TASK: usize = 8;
 
 fn grid_rows<D: RowDecode>(
     buf: &SampleBuffer,
+    k: u32,
     out_w: u32,
     out_h: u32,
     tx: &AxisTaps,
@@ -400,42 +697,153 @@ fn grid_rows<D: RowDecode>(
     decode: &D,
 ) -> Vec<[u8; 4]> {
     let w = out_w as usize;
-    let sw = buf.width() as usize;
+    let plan = RowPlan::new(tx, k as usize);
     let mut pixels = vec![[0u8; 4]; w * out_h as usize];
     pixels
         .par_chunks_mut(w * ROWS_PER_TASK)
         .enumerate()
         .for_each_init(
-            || vec![0f32; sw * 4],
-            |acc, (ci, out)| {
-                for (j, orow) in out.chunks_exact_mut(w).enumerate() {
-                    let (s, wy) = ty.taps(ci * ROWS_PER_TASK + j);
-                    acc.fill(0.0);
-                    let row = |i: usize| buf.row((s + i) as u32).as_flattened();
-                    let mut quads = wy.chunks_exact(4);
-                    for (q, c) in quads.by_ref().enumerate() {
-                        let i = 4 * q;
-                        let rows = [row(i), row(i + 1), row(i + 2), row(i + 3)];
-                        decode.add_rows4(acc, rows, [c[0], c[1], c[2], c[3]]);
+            || {
+                let p = Planes::new(k as usize, w);
+                (p.clone_empty(), p, Vec::new())
+            },
+            |(pa, pb, rows), (ci, out)| {
+                let row = |r: usize| buf.row(r as u32).as_flattened();
+                let last = ci * ROWS_PER_TASK + out.len() / w - 1;
+                let mut pairs = out.chunks_exact_mut(2 * w);
+                for (j, two) in pairs.by_ref().enumerate() {
+                    let o = ci * ROWS_PER_TASK + 2 * j;
+                    let ((sa, wa), (sb, wb)) = (ty.taps(o), ty.taps(o + 1));
+                    let (oa, ob) = two.split_at_mut(w);
+                    rows.clear();
+                    // Two rows at once only when they share sample rows (not,
+                    // e.g., the box of radius ½): otherwise the single-row pass,
+                    // with its larger blocks, is faster.
+                    if sb >= sa && sb + wb.len() >= sa + wa.len() && sb < sa + wa.len() {
+                        rows.extend((sa..sb + wb.len()).map(row));
+                        decode.vertical2(pa, pb, rows, wa, wb, sb - sa);
+                    } else {
+                        rows.extend((sa..sa + wa.len()).map(row));
+                        decode.vertical(pa, rows, wa);
+                        rows.clear();
+                        rows.extend((sb..sb + wb.len()).map(row));
+                        decode.vertical(pb, rows, wb);
                     }
-                    let done = wy.len() - quads.remainder().len();
-                    for (i, &wi) in quads.remainder().iter().enumerate() {
-                        decode.add_row(acc, row(done + i), wi);
-                    }
-                    let t = tx.width();
-                    for (x, o) in orow.iter_mut().enumerate() {
-                        let (sx, wx) = tx.padded(x);
-                        let src = &acc[4 * sx..4 * (sx + t)];
-                        let mut sum = Vec4::ZERO;
-                        for (c, &wi) in src.chunks_exact(4).zip(wx) {
-                            sum = Vec4::from_slice(c).mul_add(Vec4::splat(wi), sum);
-                        }
-                        *o = decode.finish(sum);
-                    }
+                    plan.horizontal(pa, oa, decode);
+                    plan.horizontal(pb, ob, decode);
+                }
+                for orow in pairs.into_remainder().chunks_exact_mut(w) {
+                    let (s, wy) = ty.taps(last);
+                    rows.clear();
+                    rows.extend((s..s + wy.len()).map(row));
+                    decode.vertical(pa, rows, wy);
+                    plan.horizontal(pa, orow, decode);
                 }
             },
         );
     pixels
+}
+
+/// Output pixels per group of the horizontal pass: 16 RGBA sums are eight
+/// AVX2 registers, independent chains of multiply-adds that the CPU overlaps.
+const GROUP: usize = 16;
+
+/// The horizontal pass over a [`Planes`] row.
+///
+/// Interior outputs all have the same taps (the same kernel phase, nothing
+/// cut at the image edge): output `x`'s tap `i` is sample `x·K + d_i`, which
+/// is plane `d_i mod K` at index `x + ⌊d_i / K⌋`. For [`GROUP`] consecutive
+/// interior outputs each tap is one contiguous run of RGBA values times one
+/// weight. The other outputs (near the edges) take their own padded taps.
+/// Either way every output sums its taps in tap order, as a per-pixel loop
+/// would.
+struct RowPlan<'a> {
+    tx: &'a AxisTaps,
+    /// Interior outputs `fast.0..fast.1` (possibly empty).
+    fast: (usize, usize),
+    /// Per tap: plane offset in RGBA units relative to output `x`
+    /// (`plane·W + ⌊d_i / K⌋`), and the weight.
+    taps: Vec<(isize, f32)>,
+}
+
+impl<'a> RowPlan<'a> {
+    fn new(tx: &'a AxisTaps, k: usize) -> Self {
+        let n = tx.outputs();
+        if n == 0 {
+            return Self {
+                tx,
+                fast: (0, 0),
+                taps: Vec::new(),
+            };
+        }
+        let mid = n / 2;
+        let (s_mid, w_mid) = tx.padded(mid);
+        // d_i = s_mid + i − mid·K, the same for every output that is regular
+        // (bit-identical weights, start at x·K + d_0).
+        let d0 = s_mid as isize - (mid * k) as isize;
+        let regular = |x: usize| {
+            let (s, wx) = tx.padded(x);
+            (x * k) as isize + d0 == s as isize
+                && wx
+                    .iter()
+                    .zip(w_mid)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+        };
+        let (mut a, mut b) = (mid, mid);
+        if n > 0 && regular(mid) {
+            b = mid + 1;
+            while a > 0 && regular(a - 1) {
+                a -= 1;
+            }
+            while b < n && regular(b) {
+                b += 1;
+            }
+        }
+        let w = n as isize;
+        let taps = w_mid
+            .iter()
+            .enumerate()
+            .map(|(i, &wi)| {
+                let d = d0 + i as isize;
+                (d.rem_euclid(k as isize) * w + d.div_euclid(k as isize), wi)
+            })
+            .collect();
+        Self {
+            tx,
+            fast: (a, b),
+            taps,
+        }
+    }
+
+    /// Filters one row: `orow[x]` from `planes`.
+    fn horizontal<D: RowDecode>(&self, planes: &Planes, orow: &mut [[u8; 4]], decode: &D) {
+        let (a, b) = self.fast;
+        let groups = (b - a) / GROUP;
+        let fast_end = a + groups * GROUP;
+        for g in 0..groups {
+            let x0 = a + g * GROUP;
+            let mut sum = [0f32; 4 * GROUP];
+            for &(rel, wi) in &self.taps {
+                let at = 4 * (rel + x0 as isize) as usize;
+                let src: &[f32; 4 * GROUP] =
+                    planes.v[at..at + 4 * GROUP].try_into().expect("group");
+                for (s, &v) in sum.iter_mut().zip(src) {
+                    *s = v.mul_add(wi, *s);
+                }
+            }
+            decode.finish_group(&sum, &mut orow[x0..x0 + GROUP]);
+        }
+        let t = self.tx.width();
+        for x in (0..a).chain(fast_end..orow.len()) {
+            let (sx, wx) = self.tx.padded(x);
+            let mut sum = Vec4::ZERO;
+            for (i, &wi) in wx.iter().enumerate().take(t) {
+                let at = planes.at(sx + i);
+                sum = Vec4::from_slice(&planes.v[at..at + 4]).mul_add(Vec4::splat(wi), sum);
+            }
+            orow[x] = decode.finish(sum);
+        }
+    }
 }
 
 /// The 1-D taps of one MSAA sample index along one axis: the sample at
@@ -726,6 +1134,84 @@ mod tests {
         let t = AxisTaps::new(&Kernel1d::Box { radius: 0.5 }, 4, 3).unwrap();
         assert_eq!(t.taps(1), (4, &[0.25f32; 4][..]));
         assert_eq!(t.total(), 12);
+    }
+
+    /// The plain separable loop the blocked grid resolve must reproduce bit
+    /// for bit: per output row, each value's vertical taps in order, then
+    /// each pixel's padded horizontal taps in order.
+    fn naive_grid(
+        buf: &SampleBuffer,
+        k: u32,
+        w: u32,
+        h: u32,
+        kernel: &Kernel1d,
+        enc: Encoding,
+    ) -> Vec<[u8; 4]> {
+        let (tx, ty) = (
+            AxisTaps::new(kernel, k, w).unwrap(),
+            AxisTaps::new(kernel, k, h).unwrap(),
+        );
+        let dec = Decode::new(enc);
+        let value = |b: u8, c: usize| {
+            if c == 3 {
+                dec.alpha[b as usize]
+            } else {
+                dec.rgb[b as usize]
+            }
+        };
+        let mut out = Vec::new();
+        for y in 0..h as usize {
+            let (s, wy) = ty.taps(y);
+            let acc: Vec<f32> = (0..4 * buf.width() as usize)
+                .map(|i| {
+                    wy.iter().enumerate().fold(0.0, |a: f32, (j, &wj)| {
+                        let b = buf.row((s + j) as u32).as_flattened()[i];
+                        match enc {
+                            Encoding::Linear => f32::from(b).mul_add(wj, a),
+                            Encoding::Srgb => a + wj * value(b, i % 4),
+                        }
+                    })
+                })
+                .collect();
+            for x in 0..w as usize {
+                let (sx, wx) = tx.padded(x);
+                let mut sum = Vec4::ZERO;
+                for (i, &wi) in wx.iter().enumerate() {
+                    let c = &acc[4 * (sx + i)..4 * (sx + i) + 4];
+                    sum = Vec4::from_slice(c).mul_add(Vec4::splat(wi), sum);
+                }
+                out.push(match enc {
+                    Encoding::Linear => to_rgba8(sum / 255.0),
+                    Encoding::Srgb => dec.put(sum),
+                });
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn blocked_grid_resolve_is_bit_identical_to_the_plain_loop() {
+        // Widths with and without whole blocks and pixel groups, K with and
+        // without a fast plane store, odd output-row counts (a lone last row).
+        for (w, h, k) in [
+            (37u32, 9u32, 2u32),
+            (40, 7, 3),
+            (21, 5, 4),
+            (9, 6, 8),
+            (3, 3, 1),
+        ] {
+            let buf = noise(w * k, h * k, 1);
+            for kernel in kernels() {
+                for enc in [Encoding::Linear, Encoding::Srgb] {
+                    let t = resolve_grid(&buf, k, w, h, &kernel, enc).unwrap();
+                    let want = naive_grid(&buf, k, w, h, &kernel, enc);
+                    assert!(
+                        t.pixels() == want.as_slice(),
+                        "{kernel} {w}x{h} K={k} {enc:?}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
