@@ -8,11 +8,11 @@ use rayon::prelude::*;
 use crate::bin::{Bins, FULL_TILE, TILE_SIZE};
 use crate::clip::{ClipOutcome, ClipVolume, MAX_POLY};
 use crate::fixed::{guard_band_ndc, MAX_TARGET_SIZE};
-use crate::interp::w_quad;
+use crate::interp::{w_quad, QuadPlanes};
 use crate::quad::Quad;
-use crate::raster::raster_tile;
+use crate::raster::{for_each_quad_index, intersect, raster_tile_blocks};
 use crate::setup::{CullMode, Rect, Rejected, Triangle, Viewport};
-use crate::shader::{to_rgba8, QuadShader};
+use crate::shader::{to_rgba8, to_rgba8_row, QuadShader};
 use crate::stats::FrameStats;
 use crate::target::{Target, TileSlot};
 use crate::vertex::ClipVertex;
@@ -151,8 +151,10 @@ pub fn render_with_progress<S: QuadShader<N>, const N: usize>(
         .map_init(
             || {
                 Box::new(TileScratch {
-                    depth: [1.0; (TILE_SIZE * TILE_SIZE) as usize],
-                    color: [[0; 4]; (TILE_SIZE * TILE_SIZE) as usize],
+                    depth: [[[[1.0; 2]; QS]; 2]; QS],
+                    color: [[[[[0.0; 4]; 2]; QS]; 2]; QS],
+                    columns: [[0.0; 4]; QS],
+                    rows: [[0.0; 4]; QS],
                 })
             },
             |scratch, (i, mut slot)| {
@@ -271,13 +273,35 @@ struct TileContext<'a, 'd, S, const N: usize> {
     settings: &'a RenderSettings,
 }
 
-type DepthTile = [f32; (TILE_SIZE * TILE_SIZE) as usize];
-type ColorTile = [[u8; 4]; (TILE_SIZE * TILE_SIZE) as usize];
+/// Tile edge in pixels and in quads.
+const TS: usize = TILE_SIZE as usize;
+const QS: usize = TS / 2;
 
-/// Per-thread scratch: the tile being rendered (32 KiB, stays in L1/L2).
+/// A tile's depths as pairs of rows: `depth[qy][row][qx]` holds the two pixels of
+/// quad `(qx, qy)` in row `2·qy + row`. Each pair of rows is 64 consecutive pixels
+/// per row, so the layout is row-major; the split only lets the indices of a quad's
+/// four pixels be checked once (masked to the tile) instead of per lane.
+type DepthTile = [[[[f32; 2]; QS]; 2]; QS];
+/// A tile's colours as shaded (RGBA `f32`, converted to RGBA8 once per pixel when the
+/// tile is done), laid out as [`DepthTile`].
+type ColorTile = [[[[[f32; 4]; 2]; QS]; 2]; QS];
+
+/// Per-thread scratch: the tile being rendered (82 KiB, stays in L2) and the
+/// current triangle's plane terms per quad column and row of the tile (see
+/// [`QuadPlanes::column`]).
 struct TileScratch {
     depth: DepthTile,
     color: ColorTile,
+    columns: [[f64; 4]; QS],
+    rows: [[f64; 4]; QS],
+}
+
+/// Per-tile quad counters (folded into [`FrameStats`] once per tile).
+#[derive(Default)]
+struct QuadCounts {
+    covered: u64,
+    quads: u64,
+    written: u64,
 }
 
 impl<S: QuadShader<N>, const N: usize> TileContext<'_, '_, S, N> {
@@ -295,8 +319,19 @@ impl<S: QuadShader<N>, const N: usize> TileContext<'_, '_, S, N> {
             }
             return (stats, local);
         }
-        scratch.depth.fill(self.settings.clear_depth);
-        scratch.color.fill(self.settings.clear);
+        for pair in &mut scratch.depth {
+            for row in pair {
+                row.fill([self.settings.clear_depth; 2]);
+            }
+        }
+        // The clear colour as the float that converts back to it exactly.
+        let clear = self.settings.clear.map(|b| f32::from(b) / 255.0);
+        debug_assert_eq!(to_rgba8(Vec4::from_array(clear)), self.settings.clear);
+        for pair in &mut scratch.color {
+            for row in pair {
+                row.fill([clear; 2]);
+            }
+        }
         let origin = (i64::from(slot.x), i64::from(slot.y));
         let area = Rect {
             x0: i64::from(slot.x),
@@ -304,20 +339,82 @@ impl<S: QuadShader<N>, const N: usize> TileContext<'_, '_, S, N> {
             x1: i64::from(slot.x) + slot.rows[0].len() as i64 - 1,
             y1: i64::from(slot.y) + slot.rows.len() as i64 - 1,
         };
+        let mut counts = QuadCounts::default();
+        // Union of the triangles' rectangles: pixels outside keep the clear colour.
+        let mut touched: Option<Rect> = None;
+        let TileScratch {
+            depth,
+            color,
+            columns,
+            rows,
+        } = scratch;
         for &entry in bin {
             let index = (entry & !FULL_TILE) as usize;
             let tri = &self.tris[index];
+            let Some(r) = intersect(&area, &tri.bbox) else {
+                continue;
+            };
+            touched = Some(touched.map_or(r, |t: Rect| Rect {
+                x0: t.x0.min(r.x0),
+                y0: t.y0.min(r.y0),
+                x1: t.x1.max(r.x1),
+                y1: t.y1.max(r.y1),
+            }));
+            let planes = QuadPlanes::new(&tri.oow, &tri.z, &tri.attrs);
+            // The plane terms of the quad columns and rows the triangle can touch.
+            let quads = |a: i64, b: i64, o: i64| ((a - o) >> 1) as usize..=((b - o) >> 1) as usize;
+            for q in quads(r.x0, r.x1, origin.0) {
+                columns[q] = planes.column((origin.0 + 2 * q as i64) as f64);
+            }
+            for q in quads(r.y0, r.y1, origin.1) {
+                rows[q] = planes.row((origin.1 + 2 * q as i64) as f64);
+            }
             let shader = self.draws[self.owner[index] as usize].shader;
-            stats.blocks_full += raster_tile(tri, &area, entry & FULL_TILE != 0, |x, y, m| {
-                shade_quad(
-                    tri, shader, &mut local, &mut stats, scratch, origin, x, y, m,
-                );
+            let full = entry & FULL_TILE != 0;
+            stats.blocks_full += raster_tile_blocks(tri, &area, full, |bx, by, block| {
+                counts.covered += u64::from(block.count_ones());
+                // The block's first quad column and row in the tile (even offsets).
+                let (qx0, qy0) = ((bx - origin.0) as usize >> 1, (by - origin.1) as usize >> 1);
+                for_each_quad_index(block, |q, m| {
+                    let (dx, dy) = ((q & 1) as usize, (q >> 1) as usize);
+                    shade_quad(
+                        &planes,
+                        (columns, rows),
+                        shader,
+                        &mut local,
+                        &mut counts,
+                        (depth, color),
+                        (bx + 2 * dx as i64, by + 2 * dy as i64),
+                        (qx0 + dx, qy0 + dy),
+                        m,
+                    );
+                });
             });
         }
-        let ts = TILE_SIZE as usize;
+        stats.pixels_covered += counts.covered;
+        stats.quads += counts.quads;
+        stats.pixels_written += counts.written;
+        stats.helper_pixels += 4 * counts.quads - counts.written;
+        // Colour conversion of the touched pixels, one vectorizable pass per row.
+        let t = touched.unwrap_or(Rect {
+            x0: 0,
+            y0: 0,
+            x1: -1,
+            y1: -1,
+        });
+        let (c0, c1) = ((t.x0 - origin.0) as usize, (t.x1 + 1 - origin.0) as usize);
         for (r, row) in slot.rows.iter_mut().enumerate() {
-            let n = row.len();
-            row.copy_from_slice(&scratch.color[r * ts..r * ts + n]);
+            let y = origin.1 + r as i64;
+            if y < t.y0 || y > t.y1 {
+                row.fill(self.settings.clear);
+                continue;
+            }
+            row[..c0].fill(self.settings.clear);
+            row[c1..].fill(self.settings.clear);
+            to_rgba8_row(
+                &color[r / 2][r % 2].as_flattened()[c0..c1],
+                &mut row[c0..c1],
+            );
         }
         (stats, local)
     }
@@ -327,56 +424,55 @@ impl<S: QuadShader<N>, const N: usize> TileContext<'_, '_, S, N> {
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn shade_quad<S: QuadShader<N>, const N: usize>(
-    tri: &Triangle<N>,
+    planes: &QuadPlanes<N>,
+    (columns, rows): (&[[f64; 4]; QS], &[[f64; 4]; QS]),
     shader: &S,
     local: &mut S::Local,
-    stats: &mut FrameStats,
-    scratch: &mut TileScratch,
-    origin: (i64, i64),
-    x: i64,
-    y: i64,
+    counts: &mut QuadCounts,
+    (depth, color): (&mut DepthTile, &mut ColorTile),
+    (x, y): (i64, i64),
+    (qx, qy): (usize, usize),
     coverage: u8,
 ) {
-    stats.pixels_covered += u64::from(coverage.count_ones());
-    let (fx, fy) = (x as f64, y as f64);
-    let z = tri.z.lanes(fx, fy);
-    let lx = (x - origin.0) as usize;
-    let ly = (y - origin.1) as usize;
-    let ts = TILE_SIZE as usize;
-    let base = ly * ts + lx;
-    // One slice covering the quad's two rows: one bounds check for all four lanes.
-    let d = &mut scratch.depth[base..=base + ts + 1];
-    let old = Vec4::new(d[0], d[1], d[ts], d[ts + 1]);
+    debug_assert!(qx < QS && qy < QS);
+    // Masking keeps the indices in range without a check per lane.
+    let (qx, qy) = (qx & (QS - 1), qy & (QS - 1));
+    let (oow, z, attrs) = planes.lanes_at(&columns[qx], &rows[qy], x as f64, y as f64);
+    let [d_top, d_bottom] = &mut depth[qy];
+    let (d_top, d_bottom) = (&mut d_top[qx], &mut d_bottom[qx]);
+    let old = Vec4::new(d_top[0], d_top[1], d_bottom[0], d_bottom[1]);
     let live = coverage & z.cmplt(old).bitmask() as u8;
     if live == 0 {
         return;
     }
-    let w = w_quad(tri.oow.lanes(fx, fy));
-    let attrs = std::array::from_fn(|k| (tri.attrs[k].lanes(fx, fy) * w).to_array());
-    let zq = z.to_array();
+    let w = w_quad(oow);
+    let attrs = attrs.map(|a| (a * w).to_array());
     let quad = Quad {
         x: x as u32,
         y: y as u32,
         mask: live,
         attrs,
-        depth: zq,
+        depth: z.to_array(),
     };
     let colors = shader.shade(&quad, local);
-    let n = live.count_ones();
-    stats.quads += 1;
-    stats.pixels_written += u64::from(n);
-    stats.helper_pixels += u64::from(4 - n);
-    let (top, bottom) = scratch.color[base..=base + ts + 1].split_at_mut(ts);
-    for lane in 0..4 {
-        if live >> lane & 1 == 1 {
-            let off = (lane & 1) + (lane >> 1) * ts;
-            d[off] = zq[lane];
-            let px = to_rgba8(colors[lane]);
-            if lane < 2 {
-                top[lane] = px;
-            } else {
-                bottom[lane - 2] = px;
-            }
-        }
+    counts.quads += 1;
+    counts.written += u64::from(live.count_ones());
+    let px = colors.map(|c| c.to_array());
+    let [c_top, c_bottom] = &mut color[qy];
+    let (c_top, c_bottom) = (&mut c_top[qx], &mut c_bottom[qx]);
+    if live == 0xF {
+        *d_top = [z.x, z.y];
+        *d_bottom = [z.z, z.w];
+        *c_top = [px[0], px[1]];
+        *c_bottom = [px[2], px[3]];
+        return;
     }
+    // Lanes outside `live` keep their old values.
+    let on = |lane: u8| live >> lane & 1 == 1;
+    let pick = |lane: u8, new: f32, old: f32| if on(lane) { new } else { old };
+    *d_top = [pick(0, z.x, d_top[0]), pick(1, z.y, d_top[1])];
+    *d_bottom = [pick(2, z.z, d_bottom[0]), pick(3, z.w, d_bottom[1])];
+    let pick = |lane: u8, new: [f32; 4], old: [f32; 4]| if on(lane) { new } else { old };
+    *c_top = [pick(0, px[0], c_top[0]), pick(1, px[1], c_top[1])];
+    *c_bottom = [pick(2, px[2], c_bottom[0]), pick(3, px[3], c_bottom[1])];
 }

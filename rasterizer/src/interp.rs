@@ -92,6 +92,99 @@ impl Plane {
     }
 }
 
+/// One triangle's planes laid out for the per-quad evaluation of the tile loop:
+/// `1/w`, `z` and the first two `a/w` planes side by side, so that their `f64`
+/// evaluations at a quad run as one 4-wide vector operation.
+///
+/// Every value is bit-identical to [`Plane::lanes`] of the same plane (same `f64`
+/// expression `c + dx·px + dy·py`, one rounding to `f32`, the same `f32` lane offsets).
+#[derive(Clone, Copy, Debug)]
+pub struct QuadPlanes<const N: usize> {
+    /// `c`, `dx`, `dy` of `1/w`, `z`, `a_0/w`, `a_1/w` (zero where `N` has no such
+    /// attribute).
+    c: [f64; 4],
+    dx: [f64; 4],
+    dy: [f64; 4],
+    /// Lane offsets of `1/w` and `z`.
+    off: [Vec4; 2],
+    /// The `a/w` planes (those past the first two are evaluated from here).
+    attrs: [Plane; N],
+}
+
+impl<const N: usize> QuadPlanes<N> {
+    /// The layout of the planes `oow`, `z` and `attrs`.
+    #[must_use]
+    pub fn new(oow: &Plane, z: &Plane, attrs: &[Plane; N]) -> Self {
+        let head = |f: fn(&Plane) -> f64| {
+            [
+                f(oow),
+                f(z),
+                attrs.first().map_or(0.0, f),
+                attrs.get(1).map_or(0.0, f),
+            ]
+        };
+        Self {
+            c: head(|p| p.c),
+            dx: head(|p| p.dx),
+            dy: head(|p| p.dy),
+            off: [oow.lane_offsets, z.lane_offsets],
+            attrs: *attrs,
+        }
+    }
+
+    /// `(1/w, z, a/w)` at the four lanes of the quad at `(px, py)`: exactly
+    /// `(oow.lanes(px, py), z.lanes(px, py), attrs.map(|a| a.lanes(px, py)))`.
+    #[inline]
+    #[must_use]
+    pub fn lanes(&self, px: f64, py: f64) -> (Vec4, Vec4, [Vec4; N]) {
+        self.lanes_at(&self.column(px), &self.row(py), px, py)
+    }
+
+    /// The first term of the planes' sum, `c + dx·px`, for `1/w`, `z`, `a_0/w`,
+    /// `a_1/w`: the same for every quad of a column, so a tile computes it once per
+    /// column.
+    #[inline]
+    #[must_use]
+    pub fn column(&self, px: f64) -> [f64; 4] {
+        std::array::from_fn(|k| self.c[k] + self.dx[k] * px)
+    }
+
+    /// The second term, `dy·py`, once per row of quads.
+    #[inline]
+    #[must_use]
+    pub fn row(&self, py: f64) -> [f64; 4] {
+        std::array::from_fn(|k| self.dy[k] * py)
+    }
+
+    /// [`Self::lanes`] from the quad's [`Self::column`] and [`Self::row`] terms: the
+    /// same `f64` sum `(c + dx·px) + dy·py` in the same order, so bit for bit the same
+    /// values. `(px, py)` are only read for attributes past the first two.
+    #[inline]
+    #[must_use]
+    pub fn lanes_at(
+        &self,
+        column: &[f64; 4],
+        row: &[f64; 4],
+        px: f64,
+        py: f64,
+    ) -> (Vec4, Vec4, [Vec4; N]) {
+        let v: [f64; 4] = std::array::from_fn(|k| column[k] + row[k]);
+        let v = v.map(|v| v as f32);
+        let attrs = std::array::from_fn(|k| {
+            if k < 2 {
+                Vec4::splat(v[2 + k]) + self.attrs[k].lane_offsets
+            } else {
+                self.attrs[k].lanes(px, py)
+            }
+        });
+        (
+            Vec4::splat(v[0]) + self.off[0],
+            Vec4::splat(v[1]) + self.off[1],
+            attrs,
+        )
+    }
+}
+
 /// Smallest `1/w` used for a lane. Covered pixels always have `1/w >= 1/far`-ish
 /// positive values; helper lanes outside the triangle extrapolate the plane and may
 /// cross `1/w = 0` when the triangle reaches toward the camera plane. Clamping keeps
@@ -125,6 +218,34 @@ mod tests {
         let l = pl.lanes(4.0, 6.0);
         assert_eq!(l.x, pl.at(4.0, 6.0) as f32);
         assert_eq!((l.y - l.x, l.z - l.x, l.w - l.x), (2.0, -0.5, 1.5));
+    }
+
+    #[test]
+    fn quad_planes_match_plane_lanes() {
+        let p = [
+            Plane::new(0.123_456_789, 1.0e-3 / 3.0, -2.0e-4 / 7.0),
+            Plane::new(0.7, -1.0 / 3.0, 1.0 / 9.0),
+        ];
+        let a = [
+            Plane::new(1234.567, 0.3 / 7.0, 0.01 / 3.0),
+            Plane::new(-5.5, 1.0e-6 / 3.0, 11.0 / 13.0),
+            Plane::constant(2.5),
+        ];
+        let q = QuadPlanes::new(&p[0], &p[1], &a);
+        let q1 = QuadPlanes::new(&p[0], &p[1], &[a[1]]);
+        let q0 = QuadPlanes::new(&p[0], &p[1], &[]);
+        for (px, py) in [(0.0, 0.0), (1918.0, 1078.0), (62.0, 4.0), (1000.0, 2.0)] {
+            let (oow, z, lanes) = q.lanes(px, py);
+            assert_eq!(oow.to_array(), p[0].lanes(px, py).to_array());
+            assert_eq!(z.to_array(), p[1].lanes(px, py).to_array());
+            for k in 0..3 {
+                assert_eq!(lanes[k].to_array(), a[k].lanes(px, py).to_array());
+            }
+            let (_, _, one) = q1.lanes(px, py);
+            assert_eq!(one[0].to_array(), a[1].lanes(px, py).to_array());
+            let (oow0, z0, []) = q0.lanes(px, py);
+            assert_eq!((oow0, z0), (oow, z));
+        }
     }
 
     #[test]

@@ -38,6 +38,23 @@ pub fn to_rgba8(c: Vec4) -> [u8; 4] {
     v.to_array().map(|x| x.to_bits() as u8)
 }
 
+/// [`to_rgba8`] of a row of colours, bit for bit, into `dst` (same length): one
+/// channel at a time over the flat arrays, which the compiler vectorizes 8-wide.
+///
+/// # Panics
+/// When the lengths differ (a caller bug).
+#[inline]
+pub fn to_rgba8_row(src: &[[f32; 4]], dst: &mut [[u8; 4]]) {
+    assert_eq!(src.len(), dst.len());
+    for (d, &x) in dst.as_flattened_mut().iter_mut().zip(src.as_flattened()) {
+        // `x >= 0` is false for NaN: NaN and negatives become 0 in one select (`-0.0`
+        // stays, and `-0.0·255 + 2^23` is `2^23` all the same); `x` is then a number.
+        let x = if x >= 0.0 { x } else { 0.0 };
+        let x = if x <= 1.0 { x } else { 1.0 };
+        *d = (x * 255.0 + 8_388_608.0).to_bits() as u8;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -52,5 +69,50 @@ mod tests {
             to_rgba8(Vec4::new(-1.0, 2.0, f32::NAN, 0.5)),
             [0, 255, 0, 128]
         );
+    }
+
+    #[test]
+    fn row_conversion_matches_per_colour_conversion() {
+        let special = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.5,
+            1.5,
+            f32::NAN,
+            -f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::MIN_POSITIVE,
+            1e-40,
+            0.5 / 255.0,
+            1.5 / 255.0,
+            254.5 / 255.0,
+            1.0 - f32::EPSILON,
+            1.0 + f32::EPSILON,
+        ];
+        let mut values: Vec<f32> = special.to_vec();
+        // Every 2^-16 step of [-0.25, 1.25], and the neighbours of each rounding tie.
+        values.extend((0..98_304).map(|i| i as f32 / 65_536.0 - 0.25));
+        for k in 0..256 {
+            let tie = (k as f32 + 0.5) / 255.0;
+            values.extend([
+                tie,
+                f32::from_bits(tie.to_bits() + 1),
+                f32::from_bits(tie.to_bits() - 1),
+            ]);
+        }
+        for chunk in values.chunks(4 * 37) {
+            let src: Vec<[f32; 4]> = chunk
+                .chunks(4)
+                .map(|c| std::array::from_fn(|i| c[i % c.len()]))
+                .collect();
+            let mut dst = vec![[0; 4]; src.len()];
+            to_rgba8_row(&src, &mut dst);
+            for (s, d) in src.iter().zip(&dst) {
+                assert_eq!(*d, to_rgba8(Vec4::from_array(*s)), "{s:?}");
+            }
+        }
     }
 }
