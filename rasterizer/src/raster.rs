@@ -3,9 +3,9 @@
 //!
 //! An edge that accepts a whole block is not tested again inside it, so fully covered
 //! blocks cost no per-pixel edge test at all. Edge values are evaluated once per 16x16
-//! block and stepped (exact integer adds) to the 4x4 blocks and pixels inside it; a 16x16
-//! block that no edge cuts and that lies inside the clipped area emits its 64 quads
-//! with full masks straight away.
+//! block and stepped (exact integer adds) to the 4x4 blocks and pixels inside it; a 4x4
+//! block inside the clipped area that no live edge cuts gets its full mask without any
+//! mask arithmetic.
 
 use crate::setup::{Edge, Rect, Triangle};
 
