@@ -573,6 +573,201 @@ impl RowDecode for LinearBytes {
     }
 }
 
+/// Linear UNORM with 16-bit fixed-point vertical taps: samples are widened
+/// to `byte · 2⁶` and each tap is one rounded high multiply by the weight in
+/// Q15 (`vpmulhw`: 16 products per instruction instead of 8 f32 FMAs), the
+/// sums kept in i16 (see [`LinearI16::fits`]), then scaled back to f32 for
+/// the horizontal pass ([`LinearBytes`]'s). Each product is floored to 1/64
+/// of a level and the sum starts at half a unit per tap, so a constant row's
+/// error is at most `taps/128` level (0.19 for Lanczos-3 at 4x4, 0.38 at
+/// 8x8: a constant image stays constant); with the Q15 weights' rounding a
+/// value is within `taps/128 + taps/257` level of the f32 sum (0.28 for
+/// Lanczos-3 at 4x4), so the output is within one level of [`LinearBytes`]'s.
+struct LinearI16;
+
+/// Fractional bits of a sample in [`LinearI16`]'s vertical sums.
+const I16_SAMPLE_BITS: u32 = 6;
+
+impl LinearI16 {
+    /// Whether every output row's weights can be summed in i16: each weight
+    /// below 1 in magnitude (Q15), and `Σ|w| · 255 · 2⁶` plus the bias and
+    /// the roundings below 2¹⁵.
+    fn fits(ty: &AxisTaps) -> bool {
+        (0..ty.outputs()).all(|o| {
+            let w = ty.taps(o).1;
+            let abs: f64 = w.iter().map(|&v| f64::from(v).abs()).sum();
+            w.iter().all(|&v| v.abs() < 0.999)
+                && abs * 255.0 * f64::from(1u32 << I16_SAMPLE_BITS) + w.len() as f64 + 1.0
+                    < 32_767.0
+        })
+    }
+
+    /// Whether the linear grid resolve takes the fixed-point pass: when the
+    /// weights [`fit`](Self::fits) and the filter is wider than a pixel (for
+    /// the box of radius ½, which reads each sample row once, the f32 pass
+    /// measured faster).
+    fn used(ty: &AxisTaps, k: u32) -> bool {
+        ty.width() > k as usize && Self::fits(ty)
+    }
+
+    /// `w` in Q15, rounded to nearest, the rounding residual added to the
+    /// largest weight so that they sum to exactly 2¹⁵ (a constant row sums
+    /// to exactly its value, up to the products' floors).
+    fn q15(w: &[f32], out: &mut Vec<i16>) {
+        let q: Vec<i32> = w
+            .iter()
+            .map(|&v| (f64::from(v) * 32_768.0).round() as i32)
+            .collect();
+        let residual = 32_768 - q.iter().sum::<i32>();
+        let big = (0..q.len()).max_by_key(|&i| q[i].abs()).unwrap_or(0);
+        out.clear();
+        out.extend(q.iter().enumerate().map(|(i, &v)| {
+            let v = if i == big { v + residual } else { v };
+            i16::try_from(v).expect("|w| < 1 (checked by fits)")
+        }));
+    }
+}
+
+/// One [`LinearI16`] tap: `s + ⌊a · w / 2¹⁶⌋` (`vpmulhw`).
+#[inline(always)]
+fn tap_i16(s: i16, a: i16, w: i16) -> i16 {
+    s.wrapping_add(((i32::from(a) * i32::from(w)) >> 16) as i16)
+}
+
+/// A sample byte as [`LinearI16`]'s fixed-point value.
+#[inline(always)]
+fn widen_i16(b: u8) -> i16 {
+    i16::from(b) << (I16_SAMPLE_BITS + 1)
+}
+
+/// Half a unit per tap whose products are floored (weights not a multiple
+/// of 2⁹ in Q15; with them every `byte · 2⁷ · w / 2¹⁶` is exact, e.g. the
+/// box's): the expected floor error of a sum, added up front.
+fn bias_i16(w: &[i16]) -> i16 {
+    (w.iter().filter(|&&v| v % (1 << 9) != 0).count() / 2) as i16
+}
+
+/// i16 sums per block of the [`LinearI16`] passes: four AVX2 registers per
+/// output row.
+const BLOCK16: usize = 64;
+
+/// [`vertical_pair`] for [`LinearI16`] (`wb` empty: one row only).
+fn vertical_pair_i16(
+    pa: &mut Planes,
+    pb: Option<&mut Planes>,
+    rows: &[&[u8]],
+    wa: &[i16],
+    wb: &[i16],
+    db: usize,
+) {
+    let n = 4 * pa.samples();
+    let (la, lb) = (wa.len(), wb.len());
+    let two = pb.is_some();
+    // Rows of a only, of both, of b only, as in [`vertical_pair`].
+    let (only_a, both, only_b, db) = if two {
+        (0..la.min(db), db..la.max(db), la.max(db)..db + lb, db)
+    } else {
+        (0..la, 0..0, 0..0, 0)
+    };
+    let scale = 1.0 / (1u32 << I16_SAMPLE_BITS) as f32;
+    let (bias_a, bias_b) = (bias_i16(wa), bias_i16(wb));
+    let mut pb = pb;
+    let (mut phase, mut idx) = (0, 0);
+    for at in (0..n - n % BLOCK16).step_by(BLOCK16) {
+        // Each inexact product is floored (−½ unit on average): start at
+        // +½ unit per such tap.
+        let (mut sa, mut sb) = ([bias_a; BLOCK16], [bias_b; BLOCK16]);
+        let block = |row: &[u8]| -> [i16; BLOCK16] {
+            let src: &[u8; BLOCK16] = row[at..at + BLOCK16].try_into().expect("block");
+            src.map(widen_i16)
+        };
+        for (row, &w0) in rows[only_a.clone()].iter().zip(&wa[only_a.clone()]) {
+            let v = block(row);
+            for (s, &x) in sa.iter_mut().zip(&v) {
+                *s = tap_i16(*s, x, w0);
+            }
+        }
+        for ((row, &w0), &w1) in rows[both.clone()]
+            .iter()
+            .zip(&wa[both.clone()])
+            .zip(&wb[both.start - db..])
+        {
+            let v = block(row);
+            for ((s0, s1), &x) in sa.iter_mut().zip(sb.iter_mut()).zip(&v) {
+                *s0 = tap_i16(*s0, x, w0);
+                *s1 = tap_i16(*s1, x, w1);
+            }
+        }
+        for (row, &w1) in rows[only_b.clone()].iter().zip(&wb[only_b.start - db..]) {
+            let v = block(row);
+            for (s, &x) in sb.iter_mut().zip(&v) {
+                *s = tap_i16(*s, x, w1);
+            }
+        }
+        let fa: [f32; BLOCK16] = sa.map(|v| f32::from(v) * scale);
+        let (mut ph, mut ix) = (phase, idx);
+        pa.store(at / 4, &fa, &mut ph, &mut ix);
+        if let Some(pb) = pb.as_deref_mut() {
+            let fb: [f32; BLOCK16] = sb.map(|v| f32::from(v) * scale);
+            pb.store(at / 4, &fb, &mut phase, &mut idx);
+        } else {
+            (phase, idx) = (ph, ix);
+        }
+    }
+    for i in n - n % BLOCK16..n {
+        let (mut s0, mut s1) = (bias_a, bias_b);
+        for (row, &wj) in rows.iter().zip(wa) {
+            s0 = tap_i16(s0, widen_i16(row[i]), wj);
+        }
+        let d = pa.at(i / 4) + i % 4;
+        pa.v[d] = f32::from(s0) * scale;
+        if let Some(pb) = pb.as_deref_mut() {
+            for (row, &wj) in rows[db..].iter().zip(wb) {
+                s1 = tap_i16(s1, widen_i16(row[i]), wj);
+            }
+            pb.v[d] = f32::from(s1) * scale;
+        }
+    }
+}
+
+impl RowDecode for LinearI16 {
+    #[inline]
+    fn get(&self, p: [u8; 4]) -> Vec4 {
+        LinearBytes.get(p)
+    }
+
+    fn vertical(&self, planes: &mut Planes, rows: &[&[u8]], w: &[f32]) {
+        let mut q = Vec::new();
+        Self::q15(w, &mut q);
+        vertical_pair_i16(planes, None, rows, &q, &[], 0);
+    }
+
+    fn vertical2(
+        &self,
+        pa: &mut Planes,
+        pb: &mut Planes,
+        rows: &[&[u8]],
+        wa: &[f32],
+        wb: &[f32],
+        db: usize,
+    ) {
+        let (mut qa, mut qb) = (Vec::new(), Vec::new());
+        Self::q15(wa, &mut qa);
+        Self::q15(wb, &mut qb);
+        vertical_pair_i16(pa, Some(pb), rows, &qa, &qb, db);
+    }
+
+    #[inline]
+    fn finish(&self, v: Vec4) -> [u8; 4] {
+        LinearBytes.finish(v)
+    }
+
+    #[inline]
+    fn finish_group(&self, sum: &[f32; 4 * GROUP], out: &mut [[u8; 4]]) {
+        LinearBytes.finish_group(sum, out);
+    }
+}
+
 /// sRGB: decode through per-channel tables (alpha linear), encode at the end.
 struct SrgbBytes(Decode);
 
@@ -640,9 +835,12 @@ impl RowDecode for SrgbBytes {
 /// shared rows stay in cache: the sample buffer is read from memory about
 /// once. The hot loops (see [`vertical_pair`], [`RowPlan`]) keep their sums
 /// in registers, decode a sample row once for two output rows, and filter 16
-/// interior pixels per horizontal tap; each value still sums its taps in tap
-/// order with the same operations, so the output is the same bit for bit as a
-/// plain per-row, per-pixel loop, on any number of threads.
+/// interior pixels per horizontal tap. For a linear target and a filter wider
+/// than a pixel the vertical taps are summed in 16-bit fixed point
+/// (`LinearI16`): within one level of the f32 sums, constant images exact.
+/// Otherwise each value sums its taps in tap order with the same operations,
+/// the same bit for bit as a plain per-row, per-pixel loop. Either way the
+/// output is the same on any number of threads.
 ///
 /// # Errors
 /// [`ResolveError`] for an invalid kernel or a buffer of the wrong shape.
@@ -670,6 +868,9 @@ pub fn resolve_grid(
     let tx = AxisTaps::new(kernel, k, out_w)?;
     let ty = AxisTaps::new(kernel, k, out_h)?;
     let pixels = match encoding {
+        Encoding::Linear if LinearI16::used(&ty, k) => {
+            grid_rows(buf, k, out_w, out_h, &tx, &ty, &LinearI16)
+        }
         Encoding::Linear => grid_rows(buf, k, out_w, out_h, &tx, &ty, &LinearBytes),
         Encoding::Srgb => grid_rows(
             buf,
@@ -1205,11 +1406,95 @@ mod tests {
                 for enc in [Encoding::Linear, Encoding::Srgb] {
                     let t = resolve_grid(&buf, k, w, h, &kernel, enc).unwrap();
                     let want = naive_grid(&buf, k, w, h, &kernel, enc);
+                    let ty = AxisTaps::new(&kernel, k, h).unwrap();
+                    if enc == Encoding::Linear && LinearI16::used(&ty, k) {
+                        // The fixed-point vertical pass: within one level.
+                        assert!(
+                            max_diff(t.pixels(), &want) <= 1,
+                            "{kernel} {w}x{h} K={k} {enc:?}"
+                        );
+                    } else {
+                        assert!(
+                            t.pixels() == want.as_slice(),
+                            "{kernel} {w}x{h} K={k} {enc:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// Largest per-channel difference between two images.
+    fn max_diff(a: &[[u8; 4]], b: &[[u8; 4]]) -> u8 {
+        assert_eq!(a.len(), b.len());
+        a.iter()
+            .flatten()
+            .zip(b.iter().flatten())
+            .map(|(x, y)| x.abs_diff(*y))
+            .max()
+            .unwrap_or(0)
+    }
+
+    #[test]
+    fn fixed_point_vertical_pass_is_within_one_level_of_the_f32_sums() {
+        // Noise (every output depends on every tap's rounding) against the
+        // f32 loop of the previous resolve, for every filter and K = 2, 3, 4,
+        // 8; the i16 path must be the one taken for the wide filters.
+        let mut worst = 0;
+        for k in [2u32, 3, 4, 8] {
+            let (w, h) = (48u32, 20u32);
+            let buf = noise(w * k, h * k, 1);
+            for kernel in kernels() {
+                let ty = AxisTaps::new(&kernel, k, h).unwrap();
+                if matches!(kernel, Kernel1d::Lanczos { .. } | Kernel1d::Mitchell { .. }) {
+                    assert!(LinearI16::used(&ty, k), "{kernel} K={k}");
+                }
+                let t = resolve_grid(&buf, k, w, h, &kernel, Encoding::Linear).unwrap();
+                let want = naive_grid(&buf, k, w, h, &kernel, Encoding::Linear);
+                let d = max_diff(t.pixels(), &want);
+                assert!(d <= 1, "{kernel} K={k}: {d}");
+                worst = worst.max(d);
+            }
+            // Constant images of every level stay exactly constant.
+            for kernel in kernels() {
+                for c in [0u8, 1, 127, 128, 254, 255] {
+                    let buf = SampleBuffer::filled(13 * k, 9 * k, 1, [c, 255 - c, c / 3, 255]);
+                    let t = resolve_grid(&buf, k, 13, 9, &kernel, Encoding::Linear).unwrap();
                     assert!(
-                        t.pixels() == want.as_slice(),
-                        "{kernel} {w}x{h} K={k} {enc:?}"
+                        t.pixels().iter().all(|&p| p == [c, 255 - c, c / 3, 255]),
+                        "{kernel} K={k} c={c}"
                     );
                 }
+            }
+        }
+        assert!(worst <= 1);
+    }
+
+    /// The same comparison at full size (`cargo test --release -p rasterizer
+    /// -- --ignored full_size --nocapture`): prints the largest difference and
+    /// the share of bytes that differ, per filter and K.
+    #[test]
+    #[ignore = "slow: full-size resolves against the f32 loop"]
+    fn full_size_fixed_point_difference() {
+        for k in [2u32, 4] {
+            let (w, h) = (1920u32, 1080u32);
+            let buf = noise(w * k, h * k, 1);
+            for kernel in kernels() {
+                let t = resolve_grid(&buf, k, w, h, &kernel, Encoding::Linear).unwrap();
+                let want = naive_grid(&buf, k, w, h, &kernel, Encoding::Linear);
+                let d = max_diff(t.pixels(), &want);
+                let n = t
+                    .pixels()
+                    .iter()
+                    .flatten()
+                    .zip(want.iter().flatten())
+                    .filter(|(a, b)| a != b)
+                    .count();
+                println!(
+                    "{kernel} K={k}: max diff {d}, {:.3} % of bytes differ",
+                    100.0 * n as f64 / (4 * w * h) as f64
+                );
+                assert!(d <= 1);
             }
         }
     }
