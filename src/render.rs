@@ -9,9 +9,9 @@ use rasterizer::{ClipVertex, CullMode, Draw, FrameStats, RenderSettings, Target}
 use scenes::Scene;
 use texunit::cache::{mip_chain, AddressSpace, CacheConfig, CacheStats, Layout, TexelMemory};
 use texunit::{
-    AnisoKernel, AnisoMethod, BilinearKernel, EwaKernel, FelineKernel, FetchCounters, Format,
-    LodFormula, MipFilter, MipmapKernel, NearestKernel, NoCounters, Pipeline, QuadKernel, Sampler,
-    Texture, Wrap,
+    AnisoKernel, AnisoMethod, BilinearKernel, EwaKernel, FelineKernel, FetchCounters, LodFormula,
+    MipFilter, MipmapKernel, NearestKernel, NoCounters, Pipeline, QuadKernel, Sampler, Texture,
+    Wrap,
 };
 
 use crate::shade::{CacheLocal, HeatKind, HeatLocal, Local, ShaderCtx, TexShader};
@@ -238,7 +238,7 @@ pub fn render_scene_with_progress(
         .collect::<Result<Vec<TexelMemory>, _>>()?;
     // A scene with sRGB textures renders to an sRGB target: colours are encoded on
     // output, and the AA resolve filters in linear light.
-    let srgb = textures.iter().any(|t| t.format() == Format::Rgba8Srgb);
+    let srgb = scene.srgb_target();
     let mut aa_opts = *opts;
     if srgb {
         aa_opts.aa.encoding = rasterizer::resolve::Encoding::Srgb;

@@ -316,6 +316,16 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// Whether the scene renders to an sRGB target: some material has an sRGB
+    /// texture. Colours are then filtered and resolved in linear light and stored
+    /// encoded (the renderer and the reference both follow this rule).
+    #[must_use]
+    pub fn srgb_target(&self) -> bool {
+        self.materials
+            .iter()
+            .any(|m| m.texture.format() == texunit::Format::Rgba8Srgb)
+    }
+
     /// Total number of triangles over all meshes.
     pub fn triangle_count(&self) -> usize {
         self.meshes.iter().map(Mesh::triangle_count).sum()

@@ -23,7 +23,6 @@ use rasterizer::CullMode;
 use rayon::prelude::*;
 use scenes::Scene;
 use texunit::format::{linear_to_srgb, srgb_to_linear};
-use texunit::Format;
 
 pub use convergence::Convergence;
 pub use filter::PixelFilter;
@@ -147,10 +146,7 @@ pub fn integrator(scene: &Scene, opts: &ReferenceOptions) -> Result<Integrator, 
     let n_min = (f64::from(opts.spp).sqrt().ceil() as u32).clamp(1, integrate::N_MAX);
     // The renderer's rule: a scene with an sRGB texture renders to an sRGB target, whose
     // clear colour bytes are sRGB-encoded too; integrate in linear light.
-    let srgb = scene
-        .materials
-        .iter()
-        .any(|m| m.texture.format() == Format::Rgba8Srgb);
+    let srgb = scene.srgb_target();
     let mut c = scene.clear_rgba8.map(|b| f64::from(b) / 255.0);
     if srgb {
         for v in &mut c[..3] {

@@ -128,8 +128,7 @@ impl Signal {
     /// the samplers' default).
     #[must_use]
     pub fn new(tex: Arc<Texture>, wrap: Wrap) -> Self {
-        let kind = block_size(&tex).map_or(Kind::Bilinear, Kind::Cells);
-        Self::of_kind(tex, wrap, kind)
+        Self::of_material(tex, wrap, None)
     }
 
     /// The signal of a material whose texture `tex` was sampled from the procedural

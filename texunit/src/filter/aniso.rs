@@ -4,13 +4,12 @@
 //! `lambda = log2(rho_max / eta)` with the sampler's mipmap mode (trilinear probes for
 //! `LINEAR`).
 
-use glam::{DVec4, Vec2, Vec4};
+use glam::{Vec2, Vec4};
 
 use crate::counters::Counters;
-use crate::filter::mipmap::{LevelTaps, MipmapKernel};
+use crate::filter::mipmap::{levels_for, LevelTaps, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
-use crate::lanes::for_live_lanes;
-use crate::lod::{anisotropy, final_lod, select_levels};
+use crate::lod::anisotropy;
 use crate::sampler::{Pipeline, Sampler};
 use crate::texture::Texture;
 
@@ -41,11 +40,7 @@ impl QuadKernel for AnisoKernel {
             return MipmapKernel::sample4(tex, sampler, s, t, fp, mask, c);
         };
         let a = anisotropy(j, sampler.lod_formula, sampler.effective_max_anisotropy());
-        let choice = select_levels(
-            final_lod(a.lambda_base, sampler),
-            sampler,
-            tex.level_count(),
-        );
+        let choice = levels_for(tex, sampler, a.lambda_base);
         let n = a.probes;
         c.probes(u64::from(mask.count_ones()) * u64::from(n));
         let levels = LevelTaps::new(tex, sampler, choice);
@@ -53,19 +48,9 @@ impl QuadKernel for AnisoKernel {
             return levels.sample4(sampler, s, t, mask, c);
         }
         let axis = to_normalized(tex, sampler, a.axis);
-        // Channel-major: acc[k] holds channel k of the four lanes.
-        let mut acc = [DVec4::ZERO; 4];
-        for i in 1..=n {
-            let off = i as f32 / (n + 1) as f32 - 0.5;
-            let r = levels.sample_soa(sampler, s + off * axis.x, t + off * axis.y, mask, c);
-            for (a, r) in acc.iter_mut().zip(r.ch) {
-                *a += r.as_dvec4();
-            }
-        }
-        // A sum of N equal f32 values is exact in f64, so a constant stays exact.
-        let n = f64::from(n);
-        for_live_lanes(mask, |i| {
-            (DVec4::new(acc[0][i], acc[1][i], acc[2][i], acc[3][i]) / n).as_vec4()
-        })
+        // Box weights: a sum of N equal f32 values is exact in f64, so a constant
+        // stays exact.
+        let offsets = (1..=n).map(|i| (i as f32 / (n + 1) as f32 - 0.5, 1.0));
+        levels.sample_line(sampler, (s, t, mask), axis, offsets, f64::from(n), c)
     }
 }

@@ -44,12 +44,12 @@ use glam::Vec4;
 
 use crate::address::{Axis, BORDER};
 use crate::counters::Counters;
-use crate::filter::mipmap::MipmapKernel;
+use crate::filter::mipmap::{levels_for, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
 use crate::format::Format;
 use crate::lanes::for_live_lanes;
 use crate::level::{Level, Texels};
-use crate::lod::{final_lod, select_levels, Jacobian};
+use crate::lod::Jacobian;
 use crate::sampler::{Pipeline, Sampler, Wrap};
 use crate::texture::Texture;
 use crate::unorm::texel_to_vec4_raw;
@@ -678,11 +678,7 @@ impl QuadKernel for EwaKernel {
         };
         c.probes(u64::from(mask.count_ones()));
         let plan = ewa_plan(j, sampler.effective_max_anisotropy());
-        let choice = select_levels(
-            final_lod(plan.lambda_base, sampler),
-            sampler,
-            tex.level_count(),
-        );
+        let choice = levels_for(tex, sampler, plan.lambda_base);
         let a = ewa_level4(tex, sampler, &plan, choice.lo, (s, t, mask), c);
         if !choice.blends() {
             return a;
@@ -748,11 +744,7 @@ mod tests {
         mask: u8,
     ) -> ([Vec4; 4], u64) {
         let plan = ewa_plan(j, sampler.effective_max_anisotropy());
-        let choice = select_levels(
-            final_lod(plan.lambda_base, sampler),
-            sampler,
-            tex.level_count(),
-        );
+        let choice = levels_for(tex, sampler, plan.lambda_base);
         let mut fetched = 0;
         let mut level = |li: u32| {
             let base = tex.level(sampler.base_level);

@@ -14,14 +14,13 @@
 //! 5. probe `k` weighs `exp(-2 d_k^2 / a^2)`, normalised: a Gaussian of the pixel's
 //!    footprint along the major axis (standard deviation `a / 2`).
 
-use glam::{DVec4, Vec4};
+use glam::Vec4;
 
 use crate::counters::Counters;
 use crate::filter::aniso::to_normalized;
-use crate::filter::mipmap::{LevelTaps, MipmapKernel};
+use crate::filter::mipmap::{levels_for, LevelTaps, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
-use crate::lanes::for_live_lanes;
-use crate::lod::{final_lod, select_levels, Ellipse, Jacobian};
+use crate::lod::{Ellipse, Jacobian};
 use crate::sampler::{Pipeline, Sampler};
 use crate::texture::Texture;
 
@@ -101,11 +100,7 @@ impl QuadKernel for FelineKernel {
             &e,
             sampler.effective_max_anisotropy().min(MAX_PROBES as f32),
         );
-        let choice = select_levels(
-            final_lod(plan.lambda_base, sampler),
-            sampler,
-            tex.level_count(),
-        );
+        let choice = levels_for(tex, sampler, plan.lambda_base);
         let n = plan.probes;
         c.probes(u64::from(mask.count_ones()) * u64::from(n));
         let levels = LevelTaps::new(tex, sampler, choice);
@@ -129,19 +124,13 @@ impl QuadKernel for FelineKernel {
             };
             total += weights[k];
         }
-        // Channel-major: acc[k] holds channel k of the four lanes.
-        let mut acc = [DVec4::ZERO; 4];
-        for (k, &w) in weights.iter().enumerate().take(n as usize) {
-            let d = (k as f32 - (n - 1) as f32 * 0.5) * plan.spacing;
-            let r = levels.sample_soa(sampler, s + d * dir.x, t + d * dir.y, mask, c);
-            for (a, r) in acc.iter_mut().zip(r.ch) {
-                *a += r.as_dvec4() * w;
-            }
-        }
         // Accumulated in f64: for a constant the quotient rounds back to it exactly.
-        for_live_lanes(mask, |i| {
-            (DVec4::new(acc[0][i], acc[1][i], acc[2][i], acc[3][i]) / total).as_vec4()
-        })
+        let probes = weights
+            .iter()
+            .enumerate()
+            .take(n_us)
+            .map(|(k, &w)| ((k as f32 - (n - 1) as f32 * 0.5) * plan.spacing, w));
+        levels.sample_line(sampler, (s, t, mask), dir, probes, total, c)
     }
 }
 

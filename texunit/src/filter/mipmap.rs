@@ -2,11 +2,12 @@
 //! (`NEAREST`/`LINEAR` × mipmap mode `NONE`/`NEAREST`/`LINEAR`; trilinear is
 //! `LINEAR_MIPMAP_LINEAR`).
 
-use glam::Vec4;
+use glam::{DVec4, Vec2, Vec4};
 
 use crate::counters::Counters;
 use crate::filter::texel4::{linear4_soa, nearest4_soa, LevelView, Soa4, TapParams};
 use crate::filter::{Footprint, QuadKernel};
+use crate::lanes::for_live_lanes;
 use crate::lod::{final_lod, select_levels, LevelChoice};
 use crate::sampler::{Filter, Pipeline, Sampler};
 use crate::texture::Texture;
@@ -83,6 +84,34 @@ impl<'a> LevelTaps<'a> {
         Soa4::lerp(a, b, *w)
     }
 
+    /// A line of probes, the anisotropic filters' shared loop: probe `k` at
+    /// `(s, t) + d_k · dir` weighs `w_k`; channel-major sums in `f64`, divided by
+    /// `total` (the caller's sum of the weights, in probe order) per live lane, dead
+    /// lanes zero. A constant texture comes back exactly: the sum of `w_k c` rounds
+    /// back to `c` when divided by the sum of the `w_k`.
+    #[inline]
+    pub(crate) fn sample_line<C: Counters>(
+        &self,
+        sampler: &Sampler,
+        (s, t, mask): (Vec4, Vec4, u8),
+        dir: Vec2,
+        probes: impl Iterator<Item = (f32, f64)>,
+        total: f64,
+        c: &mut C,
+    ) -> [Vec4; 4] {
+        // Channel-major: acc[k] holds channel k of the four lanes.
+        let mut acc = [DVec4::ZERO; 4];
+        for (d, w) in probes {
+            let r = self.sample_soa(sampler, s + d * dir.x, t + d * dir.y, mask, c);
+            for (a, r) in acc.iter_mut().zip(r.ch) {
+                *a += r.as_dvec4() * w;
+            }
+        }
+        for_live_lanes(mask, |i| {
+            (DVec4::new(acc[0][i], acc[1][i], acc[2][i], acc[3][i]) / total).as_vec4()
+        })
+    }
+
     /// [`LevelTaps::sample_soa`] per lane, dead lanes zero.
     #[inline]
     pub(crate) fn sample4<C: Counters>(
@@ -97,29 +126,21 @@ impl<'a> LevelTaps<'a> {
     }
 }
 
-/// Samples the level(s) of `choice` (mag filter when magnified, else min filter) and
-/// blends two levels by `weight / 2^bits` in lerp form (a constant stays exact).
+/// The level(s) a lookup with `lambda_base` (before bias and clamps) reads: the
+/// sampler's bias and LOD clamps, then its mipmap mode on `tex`'s levels. Every
+/// pipeline with a LOD chooses its levels here.
 #[inline]
-pub(crate) fn sample_levels4<C: Counters>(
-    tex: &Texture,
-    sampler: &Sampler,
-    s: Vec4,
-    t: Vec4,
-    choice: LevelChoice,
-    mask: u8,
-    c: &mut C,
-) -> [Vec4; 4] {
-    LevelTaps::new(tex, sampler, choice).sample4(sampler, s, t, mask, c)
+pub(crate) fn levels_for(tex: &Texture, sampler: &Sampler, lambda_base: f32) -> LevelChoice {
+    select_levels(final_lod(lambda_base, sampler), sampler, tex.level_count())
 }
 
-/// `lambda` of an isotropic lookup: `log2(rho)` (or the explicit LOD), biased, clamped.
+/// `lambda_base` of an isotropic lookup: `log2(rho)`, or the explicit LOD.
 #[inline]
-pub(crate) fn isotropic_lod(sampler: &Sampler, fp: &Footprint) -> f32 {
-    let base = match fp {
+pub(crate) fn isotropic_lambda_base(sampler: &Sampler, fp: &Footprint) -> f32 {
+    match fp {
         Footprint::Jacobian(j) => j.rho(sampler.lod_formula).log2(),
         Footprint::Lod(l) => *l,
-    };
-    final_lod(base, sampler)
+    }
 }
 
 impl QuadKernel for MipmapKernel {
@@ -136,7 +157,7 @@ impl QuadKernel for MipmapKernel {
         c: &mut C,
     ) -> [Vec4; 4] {
         c.probes(u64::from(mask.count_ones()));
-        let choice = select_levels(isotropic_lod(sampler, fp), sampler, tex.level_count());
-        sample_levels4(tex, sampler, s, t, choice, mask, c)
+        let choice = levels_for(tex, sampler, isotropic_lambda_base(sampler, fp));
+        LevelTaps::new(tex, sampler, choice).sample4(sampler, s, t, mask, c)
     }
 }

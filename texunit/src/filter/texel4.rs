@@ -269,19 +269,20 @@ pub(crate) fn nearest4_soa<C: Counters>(
     c: &mut C,
 ) -> Soa4 {
     let (ax, ay, li) = (v.ax, v.ay, v.li);
+    // `fast` exists only for UNORM8 levels without border.
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        target_feature = "fma"
+    ))]
+    if let Some((soa, idx)) = v.fast.as_ref().and_then(|f| f.nearest4(s, t)) {
+        count_taps(c, li, mask, &idx, false);
+        return soa;
+    }
+    let x = wrap4(ax, sampler.wrap_s, floor4(s * ax.size_f32()));
+    let y = wrap4(ay, sampler.wrap_t, floor4(t * ay.size_f32()));
     match v.unorm {
         Some(texels) if !p.uses_border => {
-            #[cfg(all(
-                target_arch = "x86_64",
-                target_feature = "avx2",
-                target_feature = "fma"
-            ))]
-            if let Some((soa, idx)) = v.fast.as_ref().and_then(|f| f.nearest4(s, t)) {
-                count_taps(c, li, mask, &idx, false);
-                return soa;
-            }
-            let x = wrap4(ax, sampler.wrap_s, floor4(s * ax.size_f32()));
-            let y = wrap4(ay, sampler.wrap_t, floor4(t * ay.size_f32()));
             for i in 0..4 {
                 if mask >> i & 1 == 1 {
                     c.texel(li, x[i], y[i]);
@@ -293,13 +294,9 @@ pub(crate) fn nearest4_soa<C: Counters>(
                 ch: t.map(|t| t / UNORM8_SCALE),
             }
         }
-        _ => {
-            let x = wrap4(ax, sampler.wrap_s, floor4(s * ax.size_f32()));
-            let y = wrap4(ay, sampler.wrap_t, floor4(t * ay.size_f32()));
-            Soa4::from_lanes(for_live_lanes(mask, |i| {
-                fetch_linear(v.lvl, li, x[i], y[i], p.border, c)
-            }))
-        }
+        _ => Soa4::from_lanes(for_live_lanes(mask, |i| {
+            fetch_linear(v.lvl, li, x[i], y[i], p.border, c)
+        })),
     }
 }
 
@@ -370,11 +367,16 @@ pub(crate) fn linear4_soa<C: Counters>(
 ))]
 #[inline(always)]
 fn count_taps<C: Counters>(c: &mut C, li: u32, mask: u8, idx: &avx2::TapIndices, bilinear: bool) {
+    let (x, y) = idx.lanes();
+    let order: &[(usize, usize)] = if bilinear {
+        &[(0, 0), (1, 0), (0, 1), (1, 1)]
+    } else {
+        &[(0, 0)]
+    };
     for i in 0..4 {
         if mask >> i & 1 == 1 {
-            for k in 0..if bilinear { 4 } else { 1 } {
-                let (x, y) = idx.texel(k, i);
-                c.texel(li, x, y);
+            for &(xs, ys) in order {
+                c.texel(li, x[xs][i], y[ys][i]);
             }
         }
     }

@@ -141,7 +141,12 @@ impl<'a> FastLevel<'a> {
             let w = _mm_set1_epi32(self.w);
             let one = _mm_set1_ps(self.one);
             let (a0, b0) = (_mm_sub_ps(one, a), _mm_sub_ps(one, b));
-            let (w00, w10, w01, w11) = (mul(a0, b0), mul(a, b0), mul(a0, b), mul(a, b));
+            let (w00, w10, w01, w11) = (
+                _mm_mul_ps(a0, b0),
+                _mm_mul_ps(a, b0),
+                _mm_mul_ps(a0, b),
+                _mm_mul_ps(a, b),
+            );
             let adjacent = _mm_movemask_epi8(_mm_cmpeq_epi32(
                 x.hi,
                 _mm_add_epi32(x.lo, _mm_set1_epi32(1)),
@@ -343,26 +348,19 @@ pub(crate) struct TapIndices {
 }
 
 impl TapIndices {
-    /// `(x, y)` of texel `k` (`0..4` in the order `(x0, y0), (x1, y0), (x0, y1), (x1,
-    /// y1)`; nearest: `0`) of lane `i`.
+    /// The indices per lane: `x[0][i]` = `i0` of lane `i`, `x[1][i]` = `i0 + 1`, and
+    /// `y` likewise.
     #[inline(always)]
-    pub(crate) fn texel(&self, k: usize, i: usize) -> (u32, u32) {
-        let lane = |v: __m128i| -> u32 {
+    pub(crate) fn lanes(&self) -> ([[u32; 4]; 2], [[u32; 4]; 2]) {
+        let lanes = |v: __m128i| -> [u32; 4] {
             let mut out = [0u32; 4];
             // SAFETY: `out` is 16 writable bytes; `storeu` has no alignment requirement,
             // and SSE2 is part of every x86-64 build.
             unsafe { _mm_storeu_si128(out.as_mut_ptr().cast(), v) };
-            out[i]
+            out
         };
-        (lane(self.x[k & 1]), lane(self.y[k >> 1]))
+        (self.x.map(lanes), self.y.map(lanes))
     }
-}
-
-/// `a * b` per lane.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
-fn mul(a: __m128, b: __m128) -> __m128 {
-    _mm_mul_ps(a, b)
 }
 
 /// Four channel bytes `0..=255` decoded to `[0, 1]`: `byte / 255`.
