@@ -108,6 +108,16 @@ impl Level {
         }
     }
 
+    /// The bytes of a UNORM8 level (four per texel, row-major), `None` for the other
+    /// formats.
+    #[inline(always)]
+    pub(crate) fn bytes_unorm8(&self) -> Option<&[u8]> {
+        match (&self.texels, self.format) {
+            (Texels::Bytes(b), Format::Rgba8Unorm) => Some(b),
+            _ => None,
+        }
+    }
+
     pub(crate) fn texels(&self) -> &Texels {
         &self.texels
     }

@@ -81,9 +81,10 @@ impl Kernel for BilinearKernel {
         }
         // The channel-major UNORM8 taps: the same exact integer sums and one division
         // per channel, so bit-identical to the per-lane `row0 b0 + row1 b1` blend.
+        let p = TapParams::new(sampler);
         linear4_soa(
-            &LevelView::of(tex.base(), 0, sampler),
-            &TapParams::new(sampler),
+            &LevelView::of(tex.base(), 0, &p),
+            &p,
             sampler,
             (Vec4::from(s), Vec4::from(t), mask),
             counters,

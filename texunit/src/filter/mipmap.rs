@@ -30,21 +30,22 @@ pub(crate) struct LevelTaps<'a> {
 
 impl<'a> LevelTaps<'a> {
     /// The mag filter when magnified, else the min filter, on the level(s) of `choice`.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn new(tex: &'a Texture, sampler: &Sampler, choice: LevelChoice) -> Self {
         let filter = if choice.magnified {
             sampler.mag_filter
         } else {
             sampler.min_filter
         };
+        let params = TapParams::new(sampler);
         let hi = choice.blends().then(|| {
             let w = choice.weight as f32 / (1u32 << choice.bits) as f32;
-            (LevelView::new(tex, choice.hi, sampler), w)
+            (LevelView::new(tex, choice.hi, &params), w)
         });
         Self {
             filter,
-            params: TapParams::new(sampler),
-            lo: LevelView::new(tex, choice.lo, sampler),
+            lo: LevelView::new(tex, choice.lo, &params),
+            params,
             hi,
         }
     }

@@ -14,7 +14,7 @@ use crate::counters::Counters;
 use crate::filter::bilinear::taps4;
 use crate::format::Format;
 use crate::lanes::{floor4, for_live_lanes, wrap4};
-use crate::level::{Level, Texels};
+use crate::level::Level;
 use crate::sampler::Sampler;
 use crate::texture::Texture;
 use crate::unorm::{texel_to_vec4_raw, UNORM8_SCALE};
@@ -35,22 +35,15 @@ pub(crate) fn fast_path(tex: &Texture, sampler: &Sampler) -> bool {
     tex.format() == Format::Rgba8Unorm && !sampler.uses_border()
 }
 
-/// One level prepared for four-lane taps: the level lookup, its axes and the format
-/// branch are resolved once per quad (and shared by every probe of the quad), not per
-/// texel.
+/// One level prepared for four-lane taps: the level lookup and, once per quad (shared by
+/// every probe of the quad), whether it takes the AVX2 taps. Small on purpose: it is
+/// built per quad, so everything derivable from the level is read from it on use.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct LevelView<'a> {
     /// The level.
     pub(crate) lvl: &'a Level,
     /// Its index (for the counters).
     pub(crate) li: u32,
-    /// The `s` axis.
-    pub(crate) ax: Axis,
-    /// The `t` axis.
-    pub(crate) ay: Axis,
-    /// The bytes of a UNORM8 level, four per texel, row-major (`None` for the other
-    /// formats).
-    pub(crate) unorm: Option<&'a [u8]>,
     /// The level prepared for the AVX2 taps, when they apply to it and the sampler.
     #[cfg(all(
         target_arch = "x86_64",
@@ -61,47 +54,54 @@ pub(crate) struct LevelView<'a> {
 }
 
 impl<'a> LevelView<'a> {
-    /// Level `li` of `tex` (built on first use), sampled with `sampler`.
-    #[inline]
-    pub(crate) fn new(tex: &'a Texture, li: u32, sampler: &Sampler) -> Self {
-        Self::of(tex.level(li), li, sampler)
+    /// Level `li` of `tex` (built on first use), sampled with `p`'s sampler.
+    #[inline(always)]
+    pub(crate) fn new(tex: &'a Texture, li: u32, p: &TapParams) -> Self {
+        Self::of(tex.level(li), li, p)
     }
 
-    /// `lvl`, counted as level `li`, sampled with `sampler` (its wraps, border and
-    /// sub-texel bits decide, once, whether the level takes the AVX2 taps).
-    #[inline]
-    pub(crate) fn of(lvl: &'a Level, li: u32, sampler: &Sampler) -> Self {
-        let unorm = match (lvl.texels(), lvl.format()) {
-            (Texels::Bytes(b), Format::Rgba8Unorm) => Some(&**b),
-            _ => None,
-        };
-        let (ax, ay) = (lvl.axis_s(), lvl.axis_t());
+    /// `lvl`, counted as level `li`, sampled with `p`'s sampler (its wraps and border
+    /// decide, once, whether the level takes the AVX2 taps).
+    #[inline(always)]
+    pub(crate) fn of(lvl: &'a Level, li: u32, p: &TapParams) -> Self {
         #[cfg(not(all(
             target_arch = "x86_64",
             target_feature = "avx2",
             target_feature = "fma"
         )))]
-        let _ = sampler;
+        let _ = p;
         Self {
             lvl,
             li,
-            ax,
-            ay,
-            unorm,
             #[cfg(all(
                 target_arch = "x86_64",
                 target_feature = "avx2",
                 target_feature = "fma"
             ))]
-            fast: unorm.filter(|_| !sampler.uses_border()).and_then(|texels| {
-                avx2::FastLevel::new(
-                    texels,
-                    (ax, ay),
-                    (sampler.wrap_s, sampler.wrap_t),
-                    u32::from(sampler.effective_sub_texel_bits()),
-                )
-            }),
+            fast: p
+                .fast
+                .as_ref()
+                .and_then(|k| avx2::FastLevel::new(lvl.bytes_unorm8()?, lvl, k)),
         }
+    }
+
+    /// The `s` axis.
+    #[inline(always)]
+    fn ax(&self) -> Axis {
+        self.lvl.axis_s()
+    }
+
+    /// The `t` axis.
+    #[inline(always)]
+    fn ay(&self) -> Axis {
+        self.lvl.axis_t()
+    }
+
+    /// The bytes of a UNORM8 level, four per texel, row-major (`None` for the other
+    /// formats).
+    #[inline(always)]
+    fn unorm(&self) -> Option<&'a [u8]> {
+        self.lvl.bytes_unorm8()
     }
 
     /// Raw UNORM8 texel `(x, y)` (both in range) as `0..=255` values.
@@ -122,7 +122,8 @@ pub(crate) fn texel_at(bytes: &[u8], w: u32, x: u32, y: u32) -> [u8; 4] {
     [b[0], b[1], b[2], b[3]]
 }
 
-/// The sampler constants of the tap arithmetic, derived once per quad.
+/// The sampler constants of the tap arithmetic, derived once per quad (before its
+/// levels, which share them).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct TapParams {
     /// Sub-texel bits of the linear weights.
@@ -133,17 +134,34 @@ pub(crate) struct TapParams {
     border: Vec4,
     /// Whether a wrap mode can address the border (else no index is [`BORDER`]).
     uses_border: bool,
+    /// The sampler's part of the AVX2 taps' decision: its wraps and constants, `None`
+    /// when it uses the border (then no level takes them).
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        target_feature = "fma"
+    ))]
+    fast: Option<avx2::FastSampler>,
 }
 
 impl TapParams {
-    #[inline]
+    #[inline(always)]
     pub(crate) fn new(sampler: &Sampler) -> Self {
         let bits = u32::from(sampler.effective_sub_texel_bits());
+        let uses_border = sampler.uses_border();
         Self {
             bits,
             one: (1u32 << bits) as f32,
             border: Vec4::from(sampler.border.rgba()),
-            uses_border: sampler.uses_border(),
+            uses_border,
+            #[cfg(all(
+                target_arch = "x86_64",
+                target_feature = "avx2",
+                target_feature = "fma"
+            ))]
+            fast: (!uses_border)
+                .then(|| avx2::FastSampler::new((sampler.wrap_s, sampler.wrap_t), bits))
+                .flatten(),
         }
     }
 }
@@ -238,13 +256,8 @@ pub(crate) fn nearest4<C: Counters>(
     mask: u8,
     c: &mut C,
 ) -> [Vec4; 4] {
-    nearest4v(
-        &LevelView::of(lvl, li, sampler),
-        &TapParams::new(sampler),
-        sampler,
-        (s, t, mask),
-        c,
-    )
+    let p = TapParams::new(sampler);
+    nearest4v(&LevelView::of(lvl, li, &p), &p, sampler, (s, t, mask), c)
 }
 
 /// [`nearest4`] on a prepared level.
@@ -268,7 +281,7 @@ pub(crate) fn nearest4_soa<C: Counters>(
     (s, t, mask): (Vec4, Vec4, u8),
     c: &mut C,
 ) -> Soa4 {
-    let (ax, ay, li) = (v.ax, v.ay, v.li);
+    let (ax, ay, li) = (v.ax(), v.ay(), v.li);
     // `fast` exists only for UNORM8 levels without border.
     #[cfg(all(
         target_arch = "x86_64",
@@ -281,7 +294,7 @@ pub(crate) fn nearest4_soa<C: Counters>(
     }
     let x = wrap4(ax, sampler.wrap_s, floor4(s * ax.size_f32()));
     let y = wrap4(ay, sampler.wrap_t, floor4(t * ay.size_f32()));
-    match v.unorm {
+    match v.unorm() {
         Some(texels) if !p.uses_border => {
             for i in 0..4 {
                 if mask >> i & 1 == 1 {
@@ -311,13 +324,8 @@ pub(crate) fn linear4<C: Counters>(
     mask: u8,
     c: &mut C,
 ) -> [Vec4; 4] {
-    linear4v(
-        &LevelView::of(lvl, li, sampler),
-        &TapParams::new(sampler),
-        sampler,
-        (s, t, mask),
-        c,
-    )
+    let p = TapParams::new(sampler);
+    linear4v(&LevelView::of(lvl, li, &p), &p, sampler, (s, t, mask), c)
 }
 
 /// [`linear4`] on a prepared level.
@@ -351,7 +359,12 @@ pub(crate) fn linear4_soa<C: Counters>(
         target_feature = "avx2",
         target_feature = "fma"
     ))]
-    if let Some((soa, idx)) = v.fast.as_ref().and_then(|f| f.linear4(s, t)) {
+    if let Some((soa, idx)) = v
+        .fast
+        .as_ref()
+        .zip(p.fast.as_ref())
+        .and_then(|(f, k)| f.linear4(k, s, t))
+    {
         count_taps(c, v.li, mask, &idx, true);
         return soa;
     }
@@ -392,12 +405,12 @@ pub(crate) fn linear4_portable<C: Counters>(
     (s, t, mask): (Vec4, Vec4, u8),
     c: &mut C,
 ) -> Soa4 {
-    let (ax, ay, li) = (v.ax, v.ay, v.li);
+    let (ax, ay, li) = (v.ax(), v.ay(), v.li);
     let (x0, x1, a) = taps4(ax, sampler.wrap_s, s, p.bits);
     let (y0, y1, b) = taps4(ay, sampler.wrap_t, t, p.bits);
     let one = p.one;
     let scale = UNORM8_SCALE * one * one;
-    if let (Some(texels), false) = (v.unorm, p.uses_border) {
+    if let (Some(texels), false) = (v.unorm(), p.uses_border) {
         // Counted in the order of the per-lane reference blend.
         for i in 0..4 {
             if mask >> i & 1 == 1 {
@@ -424,7 +437,7 @@ pub(crate) fn linear4_portable<C: Counters>(
         }
         return Soa4 { ch };
     }
-    Soa4::from_lanes(match v.unorm {
+    Soa4::from_lanes(match v.unorm() {
         Some(texels) => {
             let w = ax.size();
             let raw_border = p.border * UNORM8_SCALE;
@@ -535,8 +548,8 @@ mod tests {
                         sub_texel_bits: bits,
                         ..Sampler::bilinear(wrap)
                     };
-                    let view = LevelView::of(tex.base(), 0, &smp);
                     let p = TapParams::new(&smp);
+                    let view = LevelView::of(tex.base(), 0, &p);
                     for _ in 0..2000 {
                         let scale = [2.0f32, 40.0, 3e4, 3e6][(next() % 4) as usize];
                         let mut coord = || {

@@ -3,9 +3,10 @@
 //! gathers (two gathers per bilinear tap instead of 16 scalar loads with 16 bounds
 //! checks).
 //!
-//! [`FastLevel::new`] decides once per level and quad (so once for all the probes of an
-//! anisotropic lookup) whether the level takes this path: UNORM8 bytes, no border, and
-//! wraps `Repeat` on a power-of-two axis or `ClampToEdge`, both written as one
+//! [`FastSampler::new`] (once per quad: no border, wraps `Repeat` or `ClampToEdge`) and
+//! [`FastLevel::new`] (once per level and quad, so once for all the probes of an
+//! anisotropic lookup: UNORM8 bytes, a repeating axis a power of two) decide whether a
+//! level takes this path; both wraps are then written as one
 //! branch-free `min(max(i & and, 0), hi)`. Each tap then still checks its coordinates:
 //! `|u · size · 2^(bits+1)|` below [`linear_bound`] (`2^30` at the default 8 bits),
 //! else `None` and the caller takes the portable path. Within that range every step is
@@ -26,6 +27,7 @@ use glam::Vec4;
 
 use crate::address::Axis;
 use crate::filter::texel4::Soa4;
+use crate::level::Level;
 use crate::sampler::Wrap;
 use crate::unorm::UNORM8_SCALE;
 
@@ -66,18 +68,59 @@ struct FastAxis {
 }
 
 impl FastAxis {
-    /// `None` for the wrap modes the fast path does not cover.
-    fn new(axis: Axis, mode: Wrap) -> Option<Self> {
+    /// `None` when the axis repeats but is not a power of two.
+    #[inline(always)]
+    fn new(axis: Axis, repeat: bool) -> Option<Self> {
         let last = axis.size() as i32 - 1;
-        let and = match mode {
-            Wrap::Repeat if axis.is_pot() => last,
-            Wrap::ClampToEdge => !0,
-            _ => return None,
+        let and = if repeat {
+            if !axis.is_pot() {
+                return None;
+            }
+            last
+        } else {
+            !0
         };
         Some(Self {
             size: axis.size_f32(),
             and,
             hi: last,
+        })
+    }
+}
+
+/// The sampler's part of the fast path, derived once per quad and shared by its levels:
+/// which axes repeat (the others clamp to the edge) and the constants of the bilinear
+/// weights.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct FastSampler {
+    /// Whether `s`, `t` repeat (else they clamp to the edge).
+    repeat: [bool; 2],
+    /// Sub-texel bits of the bilinear weights.
+    bits: u32,
+    /// `2^(bits+1)`, `2^bits`, `255 · 2^(2 bits)`, [`linear_bound`].
+    unit: f32,
+    one: f32,
+    scale: f32,
+    bound: f32,
+}
+
+impl FastSampler {
+    /// `None` when a wrap mode is neither `Repeat` nor `ClampToEdge`.
+    #[inline(always)]
+    pub(crate) fn new((wrap_s, wrap_t): (Wrap, Wrap), bits: u32) -> Option<Self> {
+        let repeats = |w| match w {
+            Wrap::Repeat => Some(true),
+            Wrap::ClampToEdge => Some(false),
+            _ => None,
+        };
+        let one = (1u32 << bits) as f32;
+        Some(Self {
+            repeat: [repeats(wrap_s)?, repeats(wrap_t)?],
+            bits,
+            unit: 2.0 * one,
+            one,
+            scale: UNORM8_SCALE * one * one,
+            bound: linear_bound(bits),
         })
     }
 }
@@ -90,56 +133,41 @@ pub(crate) struct FastLevel<'a> {
     w: i32,
     s: FastAxis,
     t: FastAxis,
-    /// Sub-texel bits of the bilinear weights.
-    bits: u32,
-    /// `2^(bits+1)`, `2^bits`, `255 · 2^(2 bits)`, [`linear_bound`].
-    unit: f32,
-    one: f32,
-    scale: f32,
-    bound: f32,
 }
 
 impl<'a> FastLevel<'a> {
-    /// The level `w` texels wide on axes `ax`, `ay` with bytes `texels`, wrapped with
-    /// `wrap_s`, `wrap_t`, `bits` sub-texel bits; `None` when the fast path does not
-    /// apply (wrap modes, or a level of a single texel).
-    #[inline]
-    pub(crate) fn new(
-        texels: &'a [u8],
-        (ax, ay): (Axis, Axis),
-        (wrap_s, wrap_t): (Wrap, Wrap),
-        bits: u32,
-    ) -> Option<Self> {
-        if texels.len() < 8 || texels.len() / 4 != ax.size() as usize * ay.size() as usize {
+    /// `lvl` (UNORM8 bytes `texels`) for sampler `k`; `None` when the fast path does not
+    /// apply (a repeating axis that is not a power of two, or a level of one texel).
+    #[inline(always)]
+    pub(crate) fn new(texels: &'a [u8], lvl: &Level, k: &FastSampler) -> Option<Self> {
+        debug_assert_eq!(
+            texels.len() / 4,
+            lvl.width() as usize * lvl.height() as usize
+        );
+        if texels.len() < 8 {
             return None;
         }
-        let one = (1u32 << bits) as f32;
         Some(Self {
             texels,
-            w: ax.size() as i32,
-            s: FastAxis::new(ax, wrap_s)?,
-            t: FastAxis::new(ay, wrap_t)?,
-            bits,
-            unit: 2.0 * one,
-            one,
-            scale: UNORM8_SCALE * one * one,
-            bound: linear_bound(bits),
+            w: lvl.width() as i32,
+            s: FastAxis::new(lvl.axis_s(), k.repeat[0])?,
+            t: FastAxis::new(lvl.axis_t(), k.repeat[1])?,
         })
     }
 
     /// Bilinear taps of four lanes at `(s, t)`; `None` outside the fast path's range.
     #[inline(always)]
-    pub(crate) fn linear4(&self, s: Vec4, t: Vec4) -> Option<(Soa4, TapIndices)> {
+    pub(crate) fn linear4(&self, fs: &FastSampler, s: Vec4, t: Vec4) -> Option<(Soa4, TapIndices)> {
         // SAFETY: this module is compiled only when the build enables AVX2 and FMA, all
         // that the intrinsics and `#[target_feature]` helpers here require; the gathers'
         // own safety is argued at `gather8` and `gather_pairs`. (The body is not a
         // `#[target_feature]` function itself so that it inlines into its callers.)
         unsafe {
-            let (x, a) = linear_axis(self, &self.s, s)?;
-            let (y, b) = linear_axis(self, &self.t, t)?;
+            let (x, a) = linear_axis(fs, &self.s, s)?;
+            let (y, b) = linear_axis(fs, &self.t, t)?;
             let texels = self.texels;
             let w = _mm_set1_epi32(self.w);
-            let one = _mm_set1_ps(self.one);
+            let one = _mm_set1_ps(fs.one);
             let (a0, b0) = (_mm_sub_ps(one, a), _mm_sub_ps(one, b));
             let (w00, w10, w01, w11) = (
                 _mm_mul_ps(a0, b0),
@@ -161,7 +189,7 @@ impl<'a> FastLevel<'a> {
                 // Per lane (t_x0, t_x1) of the row: weights interleaved the same way.
                 let wr0 = _mm256_set_m128(_mm_unpackhi_ps(w00, w10), _mm_unpacklo_ps(w00, w10));
                 let wr1 = _mm256_set_m128(_mm_unpackhi_ps(w01, w11), _mm_unpacklo_ps(w01, w11));
-                let scale = _mm256_set1_ps(self.scale);
+                let scale = _mm256_set1_ps(fs.scale);
                 for k in [0, 2] {
                     // Exact integers below 2^24 in any order.
                     let acc0 =
@@ -199,7 +227,7 @@ impl<'a> FastLevel<'a> {
                         _mm256_fmadd_ps(channel8(gb, k), wb, _mm256_mul_ps(channel8(ga, k), wa));
                     let sum =
                         _mm_add_ps(_mm256_castps256_ps128(acc), _mm256_extractf128_ps::<1>(acc));
-                    *o = Vec4::from(sum) / self.scale;
+                    *o = Vec4::from(sum) / fs.scale;
                 }
             }
             let idx = TapIndices {
@@ -267,7 +295,7 @@ fn wrap(a: &FastAxis, i: __m128i) -> __m128i {
 /// `i0 = fixed >> (bits + 1)`, `alpha = (fixed mod 2^(bits+1)) >> 1`.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-fn linear_axis(l: &FastLevel<'_>, a: &FastAxis, st: Vec4) -> Option<(Wrapped, __m128)> {
+fn linear_axis(l: &FastSampler, a: &FastAxis, st: Vec4) -> Option<(Wrapped, __m128)> {
     let f = floor_within(st * a.size * l.unit, l.bound)?;
     let fixed = _mm_sub_epi32(f, _mm_set1_epi32(1 << l.bits));
     let i0 = _mm_sra_epi32(fixed, _mm_cvtsi32_si128(l.bits as i32 + 1));
