@@ -6,7 +6,7 @@ use glam::Vec4;
 use crate::address::Axis;
 use crate::counters::Counters;
 use crate::filter::taps::linear_taps;
-use crate::filter::texel4::{fast_path, linear4, linear4_soa, LevelView, TapParams};
+use crate::filter::texel4::{fast_path, linear4, linear4_quad, LevelView, TapParams};
 use crate::filter::Kernel;
 use crate::lanes::{floor4, floor_fast, wrap4};
 use crate::sampler::{clamp_sub_texel_bits, Filter, Sampler, Wrap};
@@ -79,10 +79,10 @@ impl Kernel for BilinearKernel {
         if !fast_path(tex, sampler) {
             return linear4(tex.base(), 0, sampler, s.into(), t.into(), mask, counters);
         }
-        // The channel-major UNORM8 taps: the same exact integer sums and one division
+        // The four-lane UNORM8 taps: the same exact integer sums and one division
         // per channel, so bit-identical to the per-lane `row0 b0 + row1 b1` blend.
         let p = TapParams::new(sampler);
-        linear4_soa(
+        linear4_quad(
             &LevelView::of(tex.base(), 0, &p),
             &p,
             sampler,

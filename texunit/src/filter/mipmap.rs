@@ -5,7 +5,7 @@
 use glam::{DVec4, Vec2, Vec4};
 
 use crate::counters::Counters;
-use crate::filter::texel4::{linear4_soa, nearest4_soa, LevelView, Soa4, TapParams};
+use crate::filter::texel4::{linear4_quad, nearest4_quad, LevelView, Quad4, TapParams};
 use crate::filter::{Footprint, QuadKernel};
 use crate::lanes::for_live_lanes;
 use crate::lod::{final_lod, select_levels, LevelChoice};
@@ -58,35 +58,35 @@ impl<'a> LevelTaps<'a> {
         sampler: &Sampler,
         lanes: (Vec4, Vec4, u8),
         c: &mut C,
-    ) -> Soa4 {
+    ) -> Quad4 {
         c.taps(u64::from(lanes.2.count_ones()));
         match self.filter {
-            Filter::Nearest => nearest4_soa(v, &self.params, sampler, lanes, c),
-            Filter::Linear => linear4_soa(v, &self.params, sampler, lanes, c),
+            Filter::Nearest => nearest4_quad(v, &self.params, sampler, lanes, c),
+            Filter::Linear => linear4_quad(v, &self.params, sampler, lanes, c),
         }
     }
 
     /// Samples the level(s) at `(s, t)` and blends two levels in lerp form (a constant
-    /// stays exact), channel-major; dead lanes unspecified.
+    /// stays exact); dead lanes unspecified.
     #[inline]
-    pub(crate) fn sample_soa<C: Counters>(
+    pub(crate) fn sample_quad4<C: Counters>(
         &self,
         sampler: &Sampler,
         s: Vec4,
         t: Vec4,
         mask: u8,
         c: &mut C,
-    ) -> Soa4 {
+    ) -> Quad4 {
         let a = self.tap(&self.lo, sampler, (s, t, mask), c);
         let Some((hi, w)) = &self.hi else {
             return a;
         };
         let b = self.tap(hi, sampler, (s, t, mask), c);
-        Soa4::lerp(a, b, *w)
+        Quad4::lerp(a, b, *w)
     }
 
     /// A line of probes, the anisotropic filters' shared loop: probe `k` at
-    /// `(s, t) + d_k · dir` weighs `w_k`; channel-major sums in `f64`, divided by
+    /// `(s, t) + d_k · dir` weighs `w_k`; per-lane sums in `f64`, divided by
     /// `total` (the caller's sum of the weights, in probe order) per live lane, dead
     /// lanes zero. A constant texture comes back exactly: the sum of `w_k c` rounds
     /// back to `c` when divided by the sum of the `w_k`.
@@ -100,20 +100,18 @@ impl<'a> LevelTaps<'a> {
         total: f64,
         c: &mut C,
     ) -> [Vec4; 4] {
-        // Channel-major: acc[k] holds channel k of the four lanes.
+        // acc[i] holds lane i's colour.
         let mut acc = [DVec4::ZERO; 4];
         for (d, w) in probes {
-            let r = self.sample_soa(sampler, s + d * dir.x, t + d * dir.y, mask, c);
-            for (a, r) in acc.iter_mut().zip(r.ch) {
+            let r = self.sample_quad4(sampler, s + d * dir.x, t + d * dir.y, mask, c);
+            for (a, r) in acc.iter_mut().zip(r.lane) {
                 *a += r.as_dvec4() * w;
             }
         }
-        for_live_lanes(mask, |i| {
-            (DVec4::new(acc[0][i], acc[1][i], acc[2][i], acc[3][i]) / total).as_vec4()
-        })
+        for_live_lanes(mask, |i| (acc[i] / total).as_vec4())
     }
 
-    /// [`LevelTaps::sample_soa`] per lane, dead lanes zero.
+    /// [`LevelTaps::sample_quad4`] per lane, dead lanes zero.
     #[inline]
     pub(crate) fn sample4<C: Counters>(
         &self,
@@ -123,7 +121,7 @@ impl<'a> LevelTaps<'a> {
         mask: u8,
         c: &mut C,
     ) -> [Vec4; 4] {
-        self.sample_soa(sampler, s, t, mask, c).to_lanes(mask)
+        self.sample_quad4(sampler, s, t, mask, c).to_lanes(mask)
     }
 }
 

@@ -166,41 +166,40 @@ impl TapParams {
     }
 }
 
-/// The colours of a quad's four lanes in channel-major order: `ch[k]` holds channel
-/// `k` (R, G, B, A) of lanes `0..4`. The vector arithmetic of the taps and blends is
-/// element-wise, so computing it per channel across lanes gives exactly the values
-/// the per-lane form gives. Dead lanes hold unspecified finite values until
-/// [`Soa4::to_lanes`] zeroes them.
+/// The colours of a quad's four lanes: `lane[i]` is R, G, B, A of lane `i`. The taps'
+/// blends and the filters' sums are element-wise, so the layout does not change a value;
+/// lane-major is what the AVX2 taps produce and what the lookups return. Dead lanes hold
+/// unspecified finite values until [`Quad4::to_lanes`] zeroes them.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub(crate) struct Soa4 {
-    pub(crate) ch: [Vec4; 4],
+pub(crate) struct Quad4 {
+    pub(crate) lane: [Vec4; 4],
 }
 
-impl Soa4 {
-    /// From per-lane colours (a transpose).
+impl Quad4 {
+    /// From channel-major colours: `ch[k]` holds channel `k` of lanes `0..4` (a
+    /// transpose).
     #[inline(always)]
-    pub(crate) fn from_lanes(l: [Vec4; 4]) -> Self {
-        let t = Mat4::from_cols(l[0], l[1], l[2], l[3]).transpose();
+    pub(crate) fn from_channels(ch: [Vec4; 4]) -> Self {
+        let t = Mat4::from_cols(ch[0], ch[1], ch[2], ch[3]).transpose();
         Self {
-            ch: [t.x_axis, t.y_axis, t.z_axis, t.w_axis],
+            lane: [t.x_axis, t.y_axis, t.z_axis, t.w_axis],
         }
     }
 
     /// Per-lane colours, zero for the lanes outside `mask`.
     #[inline(always)]
     pub(crate) fn to_lanes(self, mask: u8) -> [Vec4; 4] {
-        let l = Self::from_lanes(self.ch).ch;
-        for_live_lanes(mask, |i| l[i])
+        for_live_lanes(mask, |i| self.lane[i])
     }
 
     /// `a + (b - a) w` per element (lerp form: a constant stays exact).
     #[inline(always)]
     pub(crate) fn lerp(a: Self, b: Self, w: f32) -> Self {
-        let mut ch = a.ch;
-        for (c, b) in ch.iter_mut().zip(b.ch) {
+        let mut lane = a.lane;
+        for (c, b) in lane.iter_mut().zip(b.lane) {
             *c = *c + (b - *c) * w;
         }
-        Self { ch }
+        Self { lane }
     }
 }
 
@@ -269,18 +268,18 @@ pub(crate) fn nearest4v<C: Counters>(
     lanes: (Vec4, Vec4, u8),
     c: &mut C,
 ) -> [Vec4; 4] {
-    nearest4_soa(v, p, sampler, lanes, c).to_lanes(lanes.2)
+    nearest4_quad(v, p, sampler, lanes, c).to_lanes(lanes.2)
 }
 
-/// [`nearest4`] on a prepared level, channel-major (dead lanes unspecified).
+/// [`nearest4`] on a prepared level (dead lanes unspecified).
 #[inline]
-pub(crate) fn nearest4_soa<C: Counters>(
+pub(crate) fn nearest4_quad<C: Counters>(
     v: &LevelView<'_>,
     p: &TapParams,
     sampler: &Sampler,
     (s, t, mask): (Vec4, Vec4, u8),
     c: &mut C,
-) -> Soa4 {
+) -> Quad4 {
     let (ax, ay, li) = (v.ax(), v.ay(), v.li);
     // `fast` exists only for UNORM8 levels without border.
     #[cfg(all(
@@ -303,13 +302,11 @@ pub(crate) fn nearest4_soa<C: Counters>(
             }
             // Dead lanes are read too (their wrapped indices are in range), not counted.
             let t = channels4(gather4(texels, ax.size(), x, y));
-            Soa4 {
-                ch: t.map(|t| t / UNORM8_SCALE),
-            }
+            Quad4::from_channels(t.map(|t| t / UNORM8_SCALE))
         }
-        _ => Soa4::from_lanes(for_live_lanes(mask, |i| {
-            fetch_linear(v.lvl, li, x[i], y[i], p.border, c)
-        })),
+        _ => Quad4 {
+            lane: for_live_lanes(mask, |i| fetch_linear(v.lvl, li, x[i], y[i], p.border, c)),
+        },
     }
 }
 
@@ -337,23 +334,23 @@ pub(crate) fn linear4v<C: Counters>(
     lanes: (Vec4, Vec4, u8),
     c: &mut C,
 ) -> [Vec4; 4] {
-    linear4_soa(v, p, sampler, lanes, c).to_lanes(lanes.2)
+    linear4_quad(v, p, sampler, lanes, c).to_lanes(lanes.2)
 }
 
-/// [`linear4`] on a prepared level, channel-major (dead lanes unspecified).
+/// [`linear4`] on a prepared level (dead lanes unspecified).
 ///
 /// UNORM8: the integer weights `(2^bits - alpha) alpha` etc. and the raw bytes give
 /// products and partial sums that are integers below `2^24`, exact in `f32` in any
 /// order (fused or not), so the one final division rounds the exact weighted sum: the
 /// same value as the level-0 kernel's `row0 b0 + row1 b1`.
 #[inline(always)]
-pub(crate) fn linear4_soa<C: Counters>(
+pub(crate) fn linear4_quad<C: Counters>(
     v: &LevelView<'_>,
     p: &TapParams,
     sampler: &Sampler,
     (s, t, mask): (Vec4, Vec4, u8),
     c: &mut C,
-) -> Soa4 {
+) -> Quad4 {
     #[cfg(all(
         target_arch = "x86_64",
         target_feature = "avx2",
@@ -395,7 +392,7 @@ fn count_taps<C: Counters>(c: &mut C, li: u32, mask: u8, idx: &avx2::TapIndices,
     }
 }
 
-/// [`linear4_soa`] without the AVX2 gathers: the reference the AVX2 path is tested
+/// [`linear4_quad`] without the AVX2 gathers: the reference the AVX2 path is tested
 /// against, and the path for every case it does not cover.
 #[inline(always)]
 pub(crate) fn linear4_portable<C: Counters>(
@@ -404,7 +401,7 @@ pub(crate) fn linear4_portable<C: Counters>(
     sampler: &Sampler,
     (s, t, mask): (Vec4, Vec4, u8),
     c: &mut C,
-) -> Soa4 {
+) -> Quad4 {
     let (ax, ay, li) = (v.ax(), v.ay(), v.li);
     let (x0, x1, a) = taps4(ax, sampler.wrap_s, s, p.bits);
     let (y0, y1, b) = taps4(ay, sampler.wrap_t, t, p.bits);
@@ -435,9 +432,9 @@ pub(crate) fn linear4_portable<C: Counters>(
             let sum = t11[k].mul_add(w11, t01[k].mul_add(w01, t10[k].mul_add(w10, t00[k] * w00)));
             *o = sum / scale;
         }
-        return Soa4 { ch };
+        return Quad4::from_channels(ch);
     }
-    Soa4::from_lanes(match v.unorm() {
+    let lane = match v.unorm() {
         Some(texels) => {
             let w = ax.size();
             let raw_border = p.border * UNORM8_SCALE;
@@ -472,7 +469,8 @@ pub(crate) fn linear4_portable<C: Counters>(
                 row0 + (row1 - row0) * fb
             })
         }
-    })
+    };
+    Quad4 { lane }
 }
 
 #[cfg(test)]
@@ -560,11 +558,11 @@ mod tests {
                         let (s, t) = (coord(), coord());
                         let mask = (next() % 16) as u8;
                         let (mut c1, mut c2) = (FetchCounters::default(), FetchCounters::default());
-                        let fast = linear4_soa(&view, &p, &smp, (s, t, mask), &mut c1);
+                        let fast = linear4_quad(&view, &p, &smp, (s, t, mask), &mut c1);
                         let port = linear4_portable(&view, &p, &smp, (s, t, mask), &mut c2);
                         assert_eq!(fast.to_lanes(mask), port.to_lanes(mask), "{s} {t} {wrap:?}");
                         assert_eq!(c1, c2);
-                        let near = nearest4_soa(&view, &p, &smp, (s, t, mask), &mut c1);
+                        let near = nearest4_quad(&view, &p, &smp, (s, t, mask), &mut c1);
                         for i in 0..4 {
                             if mask >> i & 1 == 1 && wrap != Wrap::MirroredRepeat {
                                 let want =

@@ -1,7 +1,7 @@
 //! The AVX2 form of the UNORM8 taps of [`texel4`](super::texel4): the four lanes'
-//! texel addresses in integer vector arithmetic and the texels read with hardware
-//! gathers (two gathers per bilinear tap instead of 16 scalar loads with 16 bounds
-//! checks).
+//! texel addresses in integer vector arithmetic, the texels read with hardware gathers
+//! (two gathers per bilinear tap instead of 16 scalar loads with 16 bounds checks), the
+//! rows blended by `vpmaddwd` on the bytes, results lane-major.
 //!
 //! [`FastSampler::new`] (once per quad: no border, wraps `Repeat` or `ClampToEdge`) and
 //! [`FastLevel::new`] (once per level and quad, so once for all the probes of an
@@ -26,7 +26,7 @@ use core::arch::x86_64::*;
 use glam::Vec4;
 
 use crate::address::Axis;
-use crate::filter::texel4::Soa4;
+use crate::filter::texel4::Quad4;
 use crate::level::Level;
 use crate::sampler::Wrap;
 use crate::unorm::UNORM8_SCALE;
@@ -157,90 +157,55 @@ impl<'a> FastLevel<'a> {
 
     /// Bilinear taps of four lanes at `(s, t)`; `None` outside the fast path's range.
     #[inline(always)]
-    pub(crate) fn linear4(&self, fs: &FastSampler, s: Vec4, t: Vec4) -> Option<(Soa4, TapIndices)> {
+    pub(crate) fn linear4(
+        &self,
+        fs: &FastSampler,
+        s: Vec4,
+        t: Vec4,
+    ) -> Option<(Quad4, TapIndices)> {
         // SAFETY: this module is compiled only when the build enables AVX2 and FMA, all
         // that the intrinsics and `#[target_feature]` helpers here require; the gathers'
-        // own safety is argued at `gather8` and `gather_pairs`. (The body is not a
+        // own safety is argued at `gather4` and `gather_pairs`. (The body is not a
         // `#[target_feature]` function itself so that it inlines into its callers.)
         unsafe {
             let (x, a) = linear_axis(fs, &self.s, s)?;
             let (y, b) = linear_axis(fs, &self.t, t)?;
             let texels = self.texels;
             let w = _mm_set1_epi32(self.w);
-            let one = _mm_set1_ps(fs.one);
-            let (a0, b0) = (_mm_sub_ps(one, a), _mm_sub_ps(one, b));
-            let (w00, w10, w01, w11) = (
-                _mm_mul_ps(a0, b0),
-                _mm_mul_ps(a, b0),
-                _mm_mul_ps(a0, b),
-                _mm_mul_ps(a, b),
-            );
             let adjacent = _mm_movemask_epi8(_mm_cmpeq_epi32(
                 x.hi,
                 _mm_add_epi32(x.lo, _mm_set1_epi32(1)),
             ));
-            let mut ch = [Vec4::ZERO; 4];
-            if adjacent == 0xffff {
+            // Per lane and row the texels (x0, x1) as one 8-byte element.
+            let (r0, r1) = if adjacent == 0xffff {
                 // Every lane's two texels of a row are neighbours in memory (no wrap between
-                // them): one 8-byte read per lane and row, two 4-element gathers in alself.
+                // them): one 8-byte read per lane and row.
                 let n_pair = _mm_set1_epi32((texels.len() / 4 - 2) as i32);
-                let r0 = gather_pairs(texels, index(x.lo, y.lo, w, n_pair));
-                let r1 = gather_pairs(texels, index(x.lo, y.hi, w, n_pair));
-                // Per lane (t_x0, t_x1) of the row: weights interleaved the same way.
-                let wr0 = _mm256_set_m128(_mm_unpackhi_ps(w00, w10), _mm_unpacklo_ps(w00, w10));
-                let wr1 = _mm256_set_m128(_mm_unpackhi_ps(w01, w11), _mm_unpacklo_ps(w01, w11));
-                let scale = _mm256_set1_ps(fs.scale);
-                for k in [0, 2] {
-                    // Exact integers below 2^24 in any order.
-                    let acc0 =
-                        _mm256_fmadd_ps(channel8(r1, k), wr1, _mm256_mul_ps(channel8(r0, k), wr0));
-                    let acc1 = _mm256_fmadd_ps(
-                        channel8(r1, k + 1),
-                        wr1,
-                        _mm256_mul_ps(channel8(r0, k + 1), wr0),
-                    );
-                    // [c0 l0, c0 l1, c1 l0, c1 l1 | c0 l2, c0 l3, c1 l2, c1 l3] -> [c0 | c1].
-                    let h = _mm256_hadd_ps(acc0, acc1);
-                    let q = _mm256_castpd_ps(_mm256_permute4x64_pd::<0b11_01_10_00>(
-                        _mm256_castps_pd(h),
-                    ));
-                    let q = _mm256_div_ps(q, scale);
-                    ch[k] = Vec4::from(_mm256_castps256_ps128(q));
-                    ch[k + 1] = Vec4::from(_mm256_extractf128_ps::<1>(q));
-                }
+                (
+                    gather_pairs(texels, index(x.lo, y.lo, w, n_pair)),
+                    gather_pairs(texels, index(x.lo, y.hi, w, n_pair)),
+                )
             } else {
                 let n_last = _mm_set1_epi32((texels.len() / 4 - 1) as i32);
-                // A = [t00 | t10], B = [t01 | t11], each half four lanes.
-                let ga = gather8(
-                    texels,
-                    _mm256_set_m128i(index(x.hi, y.lo, w, n_last), index(x.lo, y.lo, w, n_last)),
-                );
-                let gb = gather8(
-                    texels,
-                    _mm256_set_m128i(index(x.hi, y.hi, w, n_last), index(x.lo, y.hi, w, n_last)),
-                );
-                let wa = _mm256_set_m128(w10, w00);
-                let wb = _mm256_set_m128(w11, w01);
-                for (k, o) in ch.iter_mut().enumerate() {
-                    // Exact integers below 2^24 in any order: t00 w00 + t10 w10 + t01 w01 + t11 w11.
-                    let acc =
-                        _mm256_fmadd_ps(channel8(gb, k), wb, _mm256_mul_ps(channel8(ga, k), wa));
-                    let sum =
-                        _mm_add_ps(_mm256_castps256_ps128(acc), _mm256_extractf128_ps::<1>(acc));
-                    *o = Vec4::from(sum) / fs.scale;
-                }
-            }
+                let row = |y| {
+                    let t0 = gather4(texels, index(x.lo, y, w, n_last));
+                    let t1 = gather4(texels, index(x.hi, y, w, n_last));
+                    interleave(t0, t1)
+                };
+                (row(y.lo), row(y.hi))
+            };
+            let lane = blend_rows((r0, r1), (a, b), fs);
             let idx = TapIndices {
                 x: [x.lo, x.hi],
                 y: [y.lo, y.hi],
             };
-            Some((Soa4 { ch }, idx))
+            Some((Quad4 { lane }, idx))
         }
     }
 
     /// Nearest taps of four lanes at `(s, t)`; `None` outside the fast path's range.
     #[inline(always)]
-    pub(crate) fn nearest4(&self, s: Vec4, t: Vec4) -> Option<(Soa4, TapIndices)> {
+    pub(crate) fn nearest4(&self, s: Vec4, t: Vec4) -> Option<(Quad4, TapIndices)> {
         // SAFETY: as in `linear4`: the build enables AVX2 and FMA.
         unsafe {
             // `floor(u · size)` is exact at any magnitude, and so is the portable path's
@@ -249,15 +214,10 @@ impl<'a> FastLevel<'a> {
             let y = wrap(&self.t, floor_within(t * self.t.size, MAX_ABS)?);
             let n_last = _mm_set1_epi32((self.texels.len() / 4 - 1) as i32);
             let g = gather4(self.texels, index(x, y, _mm_set1_epi32(self.w), n_last));
-            let m = _mm_set1_epi32(0xff);
-            let ch = [
-                unorm4(_mm_and_si128(g, m)),
-                unorm4(_mm_and_si128(_mm_srli_epi32::<8>(g), m)),
-                unorm4(_mm_and_si128(_mm_srli_epi32::<16>(g), m)),
-                unorm4(_mm_srli_epi32::<24>(g)),
-            ];
             Some((
-                Soa4 { ch },
+                Quad4 {
+                    lane: unorm_lanes(g),
+                },
                 TapIndices {
                     x: [x, x],
                     y: [y, y],
@@ -265,6 +225,108 @@ impl<'a> FastLevel<'a> {
             ))
         }
     }
+}
+
+/// `[t0[0], t1[0], t0[1], t1[1] | t0[2], t1[2], t0[3], t1[3]]`: two texels per lane as
+/// one 8-byte element, the layout [`gather_pairs`] reads.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+fn interleave(t0: __m128i, t1: __m128i) -> __m256i {
+    _mm256_set_m128i(_mm_unpackhi_epi32(t0, t1), _mm_unpacklo_epi32(t0, t1))
+}
+
+/// The bilinear blend of four lanes, lane-major. `rows.0`, `rows.1` hold per lane the
+/// texels `(x0, x1)` of rows `y0`, `y1` (8 bytes per lane, lanes `0, 1 | 2, 3`);
+/// `alpha.0`, `alpha.1` the integer weights `a`, `b` of `x1`, `y1` (units of `2^-bits`).
+///
+/// The same exact integer as the portable blend, `(t00 (1-a) + t10 a)(1-b) +
+/// (t01 (1-a) + t11 a) b` in units of `2^-2bits`, divided by the same `255 · 2^2bits`:
+/// the row sums come from `vpmaddwd` (bytes times 16-bit weights up to `2^bits <= 256`,
+/// below `2^16`), the column blend in `f32` is exact (products and sum below
+/// `255 · 2^16 < 2^24`), so the results are bit-identical.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+fn blend_rows(
+    (r0, r1): (__m256i, __m256i),
+    (a, b): (__m128i, __m128i),
+    fs: &FastSampler,
+) -> [Vec4; 4] {
+    // Per lane [t0 rgba, t1 rgba] -> [t0r, t1r, t0g, t1g, t0b, t1b, t0a, t1a].
+    let pairs = _mm256_setr_epi8(
+        0, 4, 1, 5, 2, 6, 3, 7, 8, 12, 9, 13, 10, 14, 11, 15, 0, 4, 1, 5, 2, 6, 3, 7, 8, 12, 9, 13,
+        10, 14, 11, 15,
+    );
+    let z = _mm256_setzero_si256();
+    let (p0, p1) = (
+        _mm256_shuffle_epi8(r0, pairs),
+        _mm256_shuffle_epi8(r1, pairs),
+    );
+    // Widened to 16 bits: lanes [0 | 2] from the low 8 bytes of each half, [1 | 3] from
+    // the high ones.
+    let (r0_02, r0_13) = (_mm256_unpacklo_epi8(p0, z), _mm256_unpackhi_epi8(p0, z));
+    let (r1_02, r1_13) = (_mm256_unpacklo_epi8(p1, z), _mm256_unpackhi_epi8(p1, z));
+    let one = 1i32 << fs.bits;
+    // Per lane the 16-bit pair (2^bits - a, a), broadcast to the lane's four channels.
+    let wa = _mm_or_si128(
+        _mm_sub_epi32(_mm_set1_epi32(one), a),
+        _mm_slli_epi32::<16>(a),
+    );
+    let wa = _mm256_castsi128_si256(wa);
+    let (i02, i13) = (
+        _mm256_setr_epi32(0, 0, 0, 0, 2, 2, 2, 2),
+        _mm256_setr_epi32(1, 1, 1, 1, 3, 3, 3, 3),
+    );
+    let (wa02, wa13) = (
+        _mm256_permutevar8x32_epi32(wa, i02),
+        _mm256_permutevar8x32_epi32(wa, i13),
+    );
+    let (s0_02, s0_13) = (
+        _mm256_madd_epi16(r0_02, wa02),
+        _mm256_madd_epi16(r0_13, wa13),
+    );
+    let (s1_02, s1_13) = (
+        _mm256_madd_epi16(r1_02, wa02),
+        _mm256_madd_epi16(r1_13, wa13),
+    );
+    let b1 = _mm256_castps128_ps256(_mm_cvtepi32_ps(b));
+    let b0 = _mm256_sub_ps(_mm256_set1_ps(fs.one), b1);
+    let col = |s0: __m256i, s1: __m256i, idx: __m256i| {
+        let (w0, w1) = (
+            _mm256_permutevar8x32_ps(b0, idx),
+            _mm256_permutevar8x32_ps(b1, idx),
+        );
+        let sum = _mm256_fmadd_ps(
+            _mm256_cvtepi32_ps(s1),
+            w1,
+            _mm256_mul_ps(_mm256_cvtepi32_ps(s0), w0),
+        );
+        _mm256_div_ps(sum, _mm256_set1_ps(fs.scale))
+    };
+    let (o02, o13) = (col(s0_02, s1_02, i02), col(s0_13, s1_13, i13));
+    [
+        Vec4::from(_mm256_castps256_ps128(o02)),
+        Vec4::from(_mm256_castps256_ps128(o13)),
+        Vec4::from(_mm256_extractf128_ps::<1>(o02)),
+        Vec4::from(_mm256_extractf128_ps::<1>(o13)),
+    ]
+}
+
+/// Four packed RGBA8 texels decoded to `[0, 1]` (`byte / 255`), one per lane.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+fn unorm_lanes(g: __m128i) -> [Vec4; 4] {
+    let scale = _mm256_set1_ps(UNORM8_SCALE);
+    let l01 = _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(g)), scale);
+    let l23 = _mm256_div_ps(
+        _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_unpackhi_epi64(g, g))),
+        scale,
+    );
+    [
+        Vec4::from(_mm256_castps256_ps128(l01)),
+        Vec4::from(_mm256_extractf128_ps::<1>(l01)),
+        Vec4::from(_mm256_castps256_ps128(l23)),
+        Vec4::from(_mm256_extractf128_ps::<1>(l23)),
+    ]
 }
 
 /// `floor(x)` per lane as `i32`, or `None` when a lane is NaN or `|floor(x)| >= bound`
@@ -290,17 +352,17 @@ fn wrap(a: &FastAxis, i: __m128i) -> __m128i {
 }
 
 /// The bilinear taps of four lanes along one axis: the wrapped `i0`, `i0 + 1` and the
-/// integer weight `alpha` (units of `2^-bits`) as `f32`, as the portable `taps4`
+/// integer weight `alpha` (units of `2^-bits`), as the portable `taps4`
 /// computes them: `fixed = floor(u · size · 2^(bits+1)) - 2^bits`,
 /// `i0 = fixed >> (bits + 1)`, `alpha = (fixed mod 2^(bits+1)) >> 1`.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-fn linear_axis(l: &FastSampler, a: &FastAxis, st: Vec4) -> Option<(Wrapped, __m128)> {
+fn linear_axis(l: &FastSampler, a: &FastAxis, st: Vec4) -> Option<(Wrapped, __m128i)> {
     let f = floor_within(st * a.size * l.unit, l.bound)?;
     let fixed = _mm_sub_epi32(f, _mm_set1_epi32(1 << l.bits));
     let i0 = _mm_sra_epi32(fixed, _mm_cvtsi32_si128(l.bits as i32 + 1));
     let frac = _mm_and_si128(fixed, _mm_set1_epi32((2 << l.bits) - 1));
-    let alpha = _mm_cvtepi32_ps(_mm_srli_epi32::<1>(frac));
+    let alpha = _mm_srli_epi32::<1>(frac);
     let i1 = _mm_add_epi32(i0, _mm_set1_epi32(1));
     Some((
         Wrapped {
@@ -317,17 +379,6 @@ fn linear_axis(l: &FastSampler, a: &FastAxis, st: Vec4) -> Option<(Wrapped, __m1
 #[target_feature(enable = "avx2,fma")]
 fn index(x: __m128i, y: __m128i, w: __m128i, n_last: __m128i) -> __m128i {
     _mm_min_epu32(_mm_add_epi32(_mm_mullo_epi32(y, w), x), n_last)
-}
-
-/// Eight texels `texels[idx[i]]` (4 bytes each).
-#[inline]
-#[target_feature(enable = "avx2,fma")]
-fn gather8(texels: &[u8], idx: __m256i) -> __m256i {
-    debug_assert!(texels.len() >= 4 && texels.len() % 4 == 0);
-    // SAFETY: every index went through `index`, which clamps it to
-    // `texels.len() / 4 - 1` (< 2^30, so positive as `i32`); the gather reads 4 bytes at
-    // `texels.as_ptr() + 4 * idx`, inside the slice. Unaligned reads are allowed.
-    unsafe { _mm256_i32gather_epi32::<4>(texels.as_ptr().cast(), idx) }
 }
 
 /// Four texel pairs `texels[idx[i]], texels[idx[i] + 1]` (8 bytes each), as the 32-bit
@@ -347,22 +398,10 @@ fn gather_pairs(texels: &[u8], idx: __m128i) -> __m256i {
 #[target_feature(enable = "avx2,fma")]
 fn gather4(texels: &[u8], idx: __m128i) -> __m128i {
     debug_assert!(texels.len() >= 4 && texels.len() % 4 == 0);
-    // SAFETY: as in `gather8`: `idx` is clamped to the slice's last texel by `index`.
+    // SAFETY: every index went through `index`, which clamps it to
+    // `texels.len() / 4 - 1` (< 2^30, so positive as `i32`); the gather reads 4 bytes at
+    // `texels.as_ptr() + 4 * idx`, inside the slice. Unaligned reads are allowed.
     unsafe { _mm_i32gather_epi32::<4>(texels.as_ptr().cast(), idx) }
-}
-
-/// Channel `k` (0 = R … 3 = A) of eight packed RGBA8 texels, as `0.0..=255.0`.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
-fn channel8(t: __m256i, k: usize) -> __m256 {
-    let m = _mm256_set1_epi32(0xff);
-    let c = match k {
-        0 => _mm256_and_si256(t, m),
-        1 => _mm256_and_si256(_mm256_srli_epi32::<8>(t), m),
-        2 => _mm256_and_si256(_mm256_srli_epi32::<16>(t), m),
-        _ => _mm256_srli_epi32::<24>(t),
-    };
-    _mm256_cvtepi32_ps(c)
 }
 
 /// The texel indices a tap read, per lane, for the counters (extracted only by
@@ -389,11 +428,4 @@ impl TapIndices {
         };
         (self.x.map(lanes), self.y.map(lanes))
     }
-}
-
-/// Four channel bytes `0..=255` decoded to `[0, 1]`: `byte / 255`.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
-fn unorm4(v: __m128i) -> Vec4 {
-    Vec4::from(_mm_cvtepi32_ps(v)) / UNORM8_SCALE
 }
