@@ -68,8 +68,24 @@ impl<'a> LevelTaps<'a> {
 
     /// Samples the level(s) at `(s, t)` and blends two levels in lerp form (a constant
     /// stays exact); dead lanes unspecified.
-    #[inline]
+    #[inline(never)]
     pub(crate) fn sample_quad4<C: Counters>(
+        &self,
+        sampler: &Sampler,
+        s: Vec4,
+        t: Vec4,
+        mask: u8,
+        c: &mut C,
+    ) -> Quad4 {
+        self.sample_quad4_inlined(sampler, s, t, mask, c)
+    }
+
+    /// [`LevelTaps::sample_quad4`] inlined into its caller: the probe loops, where the
+    /// taps' constants are hoisted out of the loop (measured: 6-8 % fewer instructions
+    /// for aniso and Feline; the single lookup of the isotropic filter is smaller as a
+    /// call).
+    #[inline(always)]
+    fn sample_quad4_inlined<C: Counters>(
         &self,
         sampler: &Sampler,
         s: Vec4,
@@ -103,7 +119,7 @@ impl<'a> LevelTaps<'a> {
         // acc[i] holds lane i's colour.
         let mut acc = [DVec4::ZERO; 4];
         for (d, w) in probes {
-            let r = self.sample_quad4(sampler, s + d * dir.x, t + d * dir.y, mask, c);
+            let r = self.sample_quad4_inlined(sampler, s + d * dir.x, t + d * dir.y, mask, c);
             for (a, r) in acc.iter_mut().zip(r.lane) {
                 *a += r.as_dvec4() * w;
             }
