@@ -31,6 +31,9 @@ use crate::sample_buffer::SampleBuffer;
 use crate::shader::to_rgba8;
 use crate::target::Target;
 
+#[path = "resolve_fixed.rs"]
+mod fixed;
+
 /// How sample bytes encode colour.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Encoding {
@@ -867,7 +870,9 @@ pub fn resolve_grid(
     }
     let tx = AxisTaps::new(kernel, k, out_w)?;
     let ty = AxisTaps::new(kernel, k, out_h)?;
+    let two_pass = encoding == Encoding::Linear && fixed::available(&tx, &ty, k);
     let pixels = match encoding {
+        _ if two_pass => fixed::resolve(buf, k as usize, &tx, &ty).expect("AVX2 detected"),
         Encoding::Linear if LinearI16::used(&ty, k) => {
             grid_rows(buf, k, out_w, out_h, &tx, &ty, &LinearI16)
         }
@@ -1406,9 +1411,11 @@ mod tests {
                 for enc in [Encoding::Linear, Encoding::Srgb] {
                     let t = resolve_grid(&buf, k, w, h, &kernel, enc).unwrap();
                     let want = naive_grid(&buf, k, w, h, &kernel, enc);
+                    let tx = AxisTaps::new(&kernel, k, w).unwrap();
                     let ty = AxisTaps::new(&kernel, k, h).unwrap();
-                    if enc == Encoding::Linear && LinearI16::used(&ty, k) {
-                        // The fixed-point vertical pass: within one level.
+                    let fixed_point = LinearI16::used(&ty, k) || fixed::available(&tx, &ty, k);
+                    if enc == Encoding::Linear && fixed_point {
+                        // A fixed-point pass: within one level.
                         assert!(
                             max_diff(t.pixels(), &want) <= 1,
                             "{kernel} {w}x{h} K={k} {enc:?}"
@@ -1419,6 +1426,53 @@ mod tests {
                             "{kernel} {w}x{h} K={k} {enc:?}"
                         );
                     }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn two_pass_fixed_point_is_bit_identical_to_its_scalar_model() {
+        // Widths with and without whole pixel groups and 16-pixel output runs, tiny
+        // images whose windows do not fit a row, K = 2, 4, 8; every filter that takes
+        // the path (all of them on an AVX2 CPU).
+        let mut taken = 0;
+        for (w, h, k) in [
+            (37u32, 9u32, 2u32),
+            (40, 7, 4),
+            (21, 5, 4),
+            (9, 6, 8),
+            (3, 3, 2),
+            (1, 2, 4),
+            (70, 19, 4),
+        ] {
+            let buf = noise(w * k, h * k, 1);
+            for kernel in kernels() {
+                let tx = AxisTaps::new(&kernel, k, w).unwrap();
+                let ty = AxisTaps::new(&kernel, k, h).unwrap();
+                if !fixed::available(&tx, &ty, k) {
+                    continue;
+                }
+                taken += 1;
+                let t = resolve_grid(&buf, k, w, h, &kernel, Encoding::Linear).unwrap();
+                let want = fixed::model(&buf, k as usize, &tx, &ty);
+                assert!(t.pixels() == want.as_slice(), "{kernel} {w}x{h} K={k}");
+            }
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            assert_eq!(taken, 7 * 7);
+        }
+    }
+
+    #[test]
+    fn every_constant_level_stays_constant_under_the_fixed_point_passes() {
+        for k in [2u32, 3, 4, 8] {
+            for kernel in kernels() {
+                for c in 0..=255u8 {
+                    let p = [c, 255 - c, c / 3, c.wrapping_mul(7)];
+                    let buf = SampleBuffer::filled(13 * k, 9 * k, 1, p);
+                    let t = resolve_grid(&buf, k, 13, 9, &kernel, Encoding::Linear).unwrap();
+                    assert!(t.pixels().iter().all(|&q| q == p), "{kernel} K={k} c={c}");
                 }
             }
         }

@@ -1,0 +1,323 @@
+//! The fixed-point SSAA grid resolve for a linear target: horizontal taps first, then
+//! vertical, both as exact integer sums, one rounding in between.
+//!
+//! * **Horizontal pass, per sample row.** Each sample row is read once, in order, and
+//!   reduced to `W` RGBA values: `v = ⌊(Σ_i q_i · byte_i + 2⁸) / 2⁹⌋`, the weights `q`
+//!   in Q15 (per output, summing to exactly 2¹⁵; [`LinearI16::q15`](super::LinearI16)),
+//!   the sum exact in `i32`, the result rounded to nearest in units of 1/64 level (Q6,
+//!   within `i16` by [`LinearI16::fits`](super::LinearI16)).
+//! * **Vertical pass, per output row.** `out = clamp(⌊(Σ_j q_j · v_j + 2²⁰) / 2²¹⌋, 0,
+//!   255)`, exact in `i32`.
+//!
+//! The sample buffer is streamed once, row after row (a band of output rows re-reads
+//! the few sample rows it shares with the band above); the horizontally filtered rows
+//! live in a ring of `P` row *pairs* (rows `2m` and `2m + 1` interleaved per value, so
+//! that one `vpmaddwd` applies two vertical taps), small enough to stay in L2 while
+//! every output row that needs them reads them.
+//!
+//! Error against exact arithmetic: the only roundings are the Q15 weights (at most
+//! `n/257` level for `n` taps along an axis, see [`LinearI16`](super::LinearI16)) and
+//! the Q6 intermediate (1/128 level), so the output is within one level of the f32
+//! resolve (Lanczos-3 at 8x8, 48 taps per axis: under 0.5 level before the final
+//! rounding). A constant image stays exactly constant: its weights sum to 2¹⁵, so both
+//! sums are exact multiples.
+//!
+//! Only the AVX2 form exists (`resolve_fixed_avx2.rs`, runtime-detected); without
+//! AVX2 the caller takes the autovectorised [`LinearI16`](super::LinearI16) pass.
+//! The tests check the AVX2 path bit for bit against a plain scalar model of the two
+//! sums.
+
+use rayon::prelude::*;
+
+use super::{AxisTaps, LinearI16};
+use crate::sample_buffer::SampleBuffer;
+
+#[cfg(target_arch = "x86_64")]
+#[path = "resolve_fixed_avx2.rs"]
+mod avx2;
+
+/// Horizontal taps of every output pixel, in the form the AVX2 pass reads: a window of
+/// whole 4-sample vectors starting at an even sample (`vectors > 0`), or the plain taps
+/// when such a window does not fit in the row (tiny images).
+#[derive(Debug)]
+struct HTaps {
+    /// Per output: first sample of the window.
+    start: Vec<usize>,
+    /// Per output: first vector in `wv` and vector count (0: use `q`).
+    voff: Vec<usize>,
+    vectors: Vec<usize>,
+    /// Per output: first weight in `q` and count (the unpadded taps).
+    qoff: Vec<usize>,
+    qlen: Vec<usize>,
+    /// Per 4-sample vector, the weights as `vpmaddwd` pairs them: lanes `[q0 q1] × 4`
+    /// for samples 0 and 1 (low 128 bits), `[q2 q3] × 4` for samples 2 and 3.
+    wv: Vec<[i16; 16]>,
+    q: Vec<i16>,
+    /// Interior outputs `fast.0..fast.1`: all with the weight vectors
+    /// `wv[fast_voff..][..fast_vectors]` and window start `x·K + fast_d`.
+    fast: (usize, usize),
+    fast_d: isize,
+    fast_voff: usize,
+    fast_vectors: usize,
+    /// Samples per output.
+    k: usize,
+}
+
+impl HTaps {
+    fn new(tx: &AxisTaps, k: usize) -> Self {
+        let n = tx.outputs();
+        let n_in = n * k;
+        let mut t = Self {
+            start: Vec::with_capacity(n),
+            voff: Vec::with_capacity(n),
+            vectors: Vec::with_capacity(n),
+            qoff: Vec::with_capacity(n),
+            qlen: Vec::with_capacity(n),
+            wv: Vec::new(),
+            q: Vec::new(),
+            fast: (0, 0),
+            fast_d: 0,
+            fast_voff: 0,
+            fast_vectors: 0,
+            k,
+        };
+        let mut q = Vec::new();
+        // The previous output's window relative to its own position and its
+        // quantised taps: equal for every interior output, shared once.
+        let mut prev: Option<(isize, isize, Vec<i16>)> = None;
+        for x in 0..n {
+            let (s, w) = tx.taps(x);
+            LinearI16::q15(w, &mut q);
+            let lead = s & 1;
+            let len = (q.len() + lead).div_ceil(4) * 4;
+            let fits = len <= n_in;
+            let se = if fits { (s - lead).min(n_in - len) } else { s };
+            let at = (x * k) as isize;
+            let key = (se as isize - at, s as isize - at);
+            if let Some((ps, pq, pw)) = &prev {
+                if (*ps, *pq) == key && *pw == q {
+                    t.start.push(se);
+                    t.voff.push(t.voff[x - 1]);
+                    t.vectors.push(t.vectors[x - 1]);
+                    t.qoff.push(t.qoff[x - 1]);
+                    t.qlen.push(q.len());
+                    continue;
+                }
+            }
+            t.start.push(se);
+            t.qoff.push(t.q.len());
+            t.qlen.push(q.len());
+            t.q.extend_from_slice(&q);
+            t.voff.push(t.wv.len());
+            if fits {
+                let mut padded = vec![0i16; len];
+                padded[s - se..s - se + q.len()].copy_from_slice(&q);
+                t.vectors.push(len / 4);
+                t.wv.extend(
+                    padded
+                        .chunks_exact(4)
+                        .map(|c| std::array::from_fn(|i| c[(i / 8) * 2 + i % 2])),
+                );
+            } else {
+                t.vectors.push(0);
+            }
+            prev = Some((key.0, key.1, q.clone()));
+        }
+        // The longest run of outputs sharing one vector window (the interior).
+        let (mut best, mut run) = ((0, 0), 0);
+        for x in 0..=n {
+            let same = x < n
+                && x > run
+                && t.vectors[x] > 0
+                && t.voff[x] == t.voff[run]
+                && t.start[x] as isize - (x * k) as isize
+                    == t.start[run] as isize - (run * k) as isize;
+            if !same {
+                if x > run && t.vectors[run] > 0 && x - run > best.1 - best.0 {
+                    best = (run, x);
+                }
+                run = x;
+            }
+        }
+        if best.1 > best.0 {
+            let a = best.0;
+            t.fast = best;
+            t.fast_d = t.start[a] as isize - (a * k) as isize;
+            t.fast_voff = t.voff[a];
+            t.fast_vectors = t.vectors[a];
+        }
+        t
+    }
+}
+
+/// Vertical taps of every output row as row pairs: pairs `first..first + pairs` (rows
+/// `2m`, `2m + 1`), each pair's two Q15 weights packed in one `i32` (low half: the
+/// even row), the form `vpmaddwd` multiplies a pair-interleaved value by.
+#[derive(Debug)]
+struct VTaps {
+    first: Vec<usize>,
+    off: Vec<usize>,
+    pairs: Vec<usize>,
+    packed: Vec<i32>,
+    /// The most pairs any output row reads: the ring's size.
+    max_pairs: usize,
+}
+
+impl VTaps {
+    fn new(ty: &AxisTaps) -> Self {
+        let mut t = Self {
+            first: Vec::new(),
+            off: Vec::new(),
+            pairs: Vec::new(),
+            packed: Vec::new(),
+            max_pairs: 0,
+        };
+        let mut q = Vec::new();
+        for y in 0..ty.outputs() {
+            let (s, w) = ty.taps(y);
+            LinearI16::q15(w, &mut q);
+            let lead = s & 1;
+            let mut padded = vec![0i16; (q.len() + lead).div_ceil(2) * 2];
+            padded[lead..lead + q.len()].copy_from_slice(&q);
+            t.first.push(s / 2);
+            t.off.push(t.packed.len());
+            t.pairs.push(padded.len() / 2);
+            t.max_pairs = t.max_pairs.max(padded.len() / 2);
+            t.packed.extend(
+                padded
+                    .chunks_exact(2)
+                    .map(|p| i32::from(p[0] as u16) | (i32::from(p[1] as u16) << 16)),
+            );
+        }
+        t
+    }
+
+    fn taps(&self, y: usize) -> (usize, &[i32]) {
+        let o = self.off[y];
+        (self.first[y], &self.packed[o..o + self.pairs[y]])
+    }
+}
+
+/// Whether the fixed-point two-pass resolve applies: K even (so every output's window
+/// can start at an even sample and rows pair up), weights that fit ([`LinearI16::fits`]
+/// on both axes), and an AVX2 CPU.
+pub(super) fn available(tx: &AxisTaps, ty: &AxisTaps, k: u32) -> bool {
+    k >= 2 && k % 2 == 0 && LinearI16::fits(tx) && LinearI16::fits(ty) && avx2_detected()
+}
+
+#[cfg(target_arch = "x86_64")]
+fn avx2_detected() -> bool {
+    avx2::Avx2::detect().is_some()
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn avx2_detected() -> bool {
+    false
+}
+
+/// Output rows per task: about four tasks per thread (each re-filters the sample rows
+/// it shares with the band above, so fewer, taller bands), at least 8 rows.
+fn band_rows(out_h: usize) -> usize {
+    out_h
+        .div_ceil(4 * rayon::current_num_threads().max(1))
+        .max(8)
+}
+
+/// The resolve (see the module doc); `None` without AVX2 (check [`available`] first).
+pub(super) fn resolve(
+    buf: &SampleBuffer,
+    k: usize,
+    tx: &AxisTaps,
+    ty: &AxisTaps,
+) -> Option<Vec<[u8; 4]>> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let cpu = avx2::Avx2::detect()?;
+        let (w, h) = (tx.outputs(), ty.outputs());
+        let (ht, vt) = (HTaps::new(tx, k), VTaps::new(ty));
+        let n_in = w * k;
+        let ring = vt.max_pairs;
+        let stride = 4 * w;
+        let mut pixels = vec![[0u8; 4]; w * h];
+        let band = band_rows(h);
+        pixels.par_chunks_mut(w * band).enumerate().for_each_init(
+            || {
+                (
+                    vec![0i16; 4 * n_in],
+                    vec![0i32; ring * stride],
+                    vec![usize::MAX; ring],
+                    Vec::with_capacity(ring),
+                )
+            },
+            |(row16, pairs, tags, slots), (bi, out)| {
+                for (j, orow) in out.chunks_exact_mut(w).enumerate() {
+                    let y = bi * band + j;
+                    let (first, wp) = vt.taps(y);
+                    slots.clear();
+                    for m in first..first + wp.len() {
+                        let slot = m % ring;
+                        if tags[slot] != m {
+                            let dst = &mut pairs[slot * stride..(slot + 1) * stride];
+                            for parity in 0..2 {
+                                let src = buf.row((2 * m + parity) as u32).as_flattened();
+                                cpu.horizontal(src, row16, &ht, parity, dst);
+                            }
+                            tags[slot] = m;
+                        }
+                        slots.push(slot);
+                    }
+                    cpu.vertical(pairs, stride, slots, wp, orow);
+                }
+            },
+        );
+        Some(pixels)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = (buf, k, tx, ty);
+        None
+    }
+}
+
+/// The two sums of the module doc as plain scalar loops, straight from the taps: what
+/// the AVX2 path must reproduce bit for bit.
+#[cfg(test)]
+pub(super) fn model(buf: &SampleBuffer, k: usize, tx: &AxisTaps, ty: &AxisTaps) -> Vec<[u8; 4]> {
+    let (w, h) = (tx.outputs(), ty.outputs());
+    let mut q = Vec::new();
+    let rows: Vec<Vec<[i32; 4]>> = (0..h * k)
+        .map(|r| {
+            let row = buf.row(r as u32);
+            (0..w)
+                .map(|x| {
+                    let (s, wf) = tx.taps(x);
+                    LinearI16::q15(wf, &mut q);
+                    std::array::from_fn(|c| {
+                        let sum: i32 = q
+                            .iter()
+                            .enumerate()
+                            .map(|(i, &qi)| i32::from(qi) * i32::from(row[s + i][c]))
+                            .sum();
+                        (sum + (1 << 8)) >> 9
+                    })
+                })
+                .collect()
+        })
+        .collect();
+    let mut out = Vec::with_capacity(w * h);
+    for y in 0..h {
+        let (s, wf) = ty.taps(y);
+        LinearI16::q15(wf, &mut q);
+        for x in 0..w {
+            out.push(std::array::from_fn(|c| {
+                let sum: i32 = q
+                    .iter()
+                    .enumerate()
+                    .map(|(j, &qj)| i32::from(qj) * rows[s + j][x][c])
+                    .sum();
+                ((sum + (1 << 20)) >> 21).clamp(0, 255) as u8
+            }));
+        }
+    }
+    out
+}

@@ -1,0 +1,285 @@
+//! The AVX2 passes of the fixed-point grid resolve ([`super`]): the horizontal pass of
+//! one sample row into one half of a row pair, and the vertical pass of one output row
+//! from the ring of row pairs.
+//!
+//! Both are exact integer sums (`vpmaddwd`: two `i16 × i16` products added in `i32`),
+//! so the order of the terms does not matter and the results equal the scalar model's
+//! ([`super::model`], tested bit for bit). The entry points take an [`Avx2`] token, which
+//! exists only once `is_x86_feature_detected!("avx2")` has said yes; the kernels carry
+//! `#[target_feature(enable = "avx2")]`, so the intrinsics are safe inside them, and the
+//! entry points call them in `unsafe` blocks justified by the token. Every load and
+//! store goes through a fixed-size array reference, so it is in bounds by type.
+#![allow(unsafe_code)]
+
+use core::arch::x86_64::*;
+
+use super::HTaps;
+
+/// Proof that the CPU has AVX2 (see the module doc).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Avx2(());
+
+impl Avx2 {
+    pub(super) fn detect() -> Option<Self> {
+        std::arch::is_x86_feature_detected!("avx2").then_some(Self(()))
+    }
+
+    /// Filters sample row `src` (`4·K·W` bytes) horizontally into row `parity` of the
+    /// pair `dst` (`4·W` values, each an `i16` pair: low half the even row). `row16`
+    /// is scratch of `src.len()` values.
+    pub(super) fn horizontal(
+        self,
+        src: &[u8],
+        row16: &mut [i16],
+        taps: &HTaps,
+        parity: usize,
+        dst: &mut [i32],
+    ) {
+        // SAFETY: `self` exists only if the CPU supports AVX2, all `horizontal_avx2`
+        // requires.
+        unsafe { horizontal_avx2(src, row16, taps, parity, dst) }
+    }
+
+    /// One output row from its row pairs: pair `j` is `pairs[slots[j]·stride..][..
+    /// stride]` with packed weights `w[j]`.
+    pub(super) fn vertical(
+        self,
+        pairs: &[i32],
+        stride: usize,
+        slots: &[usize],
+        w: &[i32],
+        out: &mut [[u8; 4]],
+    ) {
+        // SAFETY: as in `horizontal`: the token proves AVX2.
+        unsafe { vertical_avx2(pairs, stride, slots, w, out) }
+    }
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn load(a: &[i16; 16]) -> __m256i {
+    // SAFETY: `a` is 32 readable bytes; `loadu` has no alignment requirement.
+    unsafe { _mm256_loadu_si256(a.as_ptr().cast()) }
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn load32(a: &[i32; 8]) -> __m256i {
+    // SAFETY: `a` is 32 readable bytes; `loadu` has no alignment requirement.
+    unsafe { _mm256_loadu_si256(a.as_ptr().cast()) }
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn store32(a: &mut [i32; 8], v: __m256i) {
+    // SAFETY: `a` is 32 writable bytes; `storeu` has no alignment requirement.
+    unsafe { _mm256_storeu_si256(a.as_mut_ptr().cast(), v) }
+}
+
+/// How far ahead of the widening the sample row is prefetched, in bytes.
+const PREFETCH: usize = 2048;
+
+/// Bytes → `i16`, each pair of samples as `[r0 r1 g0 g1 b0 b1 a0 a1]` (the lanes
+/// `vpmaddwd` pairs are one channel of two neighbouring samples).
+#[target_feature(enable = "avx2")]
+fn widen_pairs(src: &[u8], dst: &mut [i16]) {
+    let shuffle = _mm_setr_epi8(0, 4, 1, 5, 2, 6, 3, 7, 8, 12, 9, 13, 10, 14, 11, 15);
+    let (s16, s_tail) = src.as_chunks::<16>();
+    let (d16, d_tail) = dst.as_chunks_mut::<16>();
+    for (i, (s, d)) in s16.iter().zip(d16).enumerate() {
+        if i % 4 == 0 {
+            // The row is read once, from memory: ask for the line `PREFETCH` bytes on.
+            let ahead = src[(16 * i + PREFETCH).min(src.len() - 1)..].as_ptr();
+            _mm_prefetch::<_MM_HINT_T0>(ahead.cast());
+        }
+        // SAFETY: `s` is 16 readable bytes; `loadu` has no alignment requirement.
+        let v = unsafe { _mm_loadu_si128(s.as_ptr().cast()) };
+        let v = _mm256_cvtepu8_epi16(_mm_shuffle_epi8(v, shuffle));
+        // SAFETY: `d` is 32 writable bytes; `storeu` has no alignment requirement.
+        unsafe { _mm256_storeu_si256(d.as_mut_ptr().cast(), v) };
+    }
+    for (s, d) in s_tail.chunks_exact(8).zip(d_tail.chunks_exact_mut(8)) {
+        for c in 0..4 {
+            d[2 * c] = i16::from(s[c]);
+            d[2 * c + 1] = i16::from(s[4 + c]);
+        }
+    }
+}
+
+/// Σ over the window's vectors of `vpmaddwd(samples, weights)`: per 128-bit half, the
+/// RGBA sums of one sample pair.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn window(row16: &[i16], start: usize, wv: &[[i16; 16]]) -> __m256i {
+    let (win, _) = row16[4 * start..4 * start + 16 * wv.len()].as_chunks::<16>();
+    let mut acc = _mm256_setzero_si256();
+    for (s, w) in win.iter().zip(wv) {
+        acc = _mm256_add_epi32(acc, _mm256_madd_epi16(load(s), load(w)));
+    }
+    acc
+}
+
+/// `⌊(v + 2⁸) / 2⁹⌋` per `i32` lane: the Q6 value.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn round_q6(v: __m256i) -> __m256i {
+    _mm256_srai_epi32::<9>(_mm256_add_epi32(v, _mm256_set1_epi32(1 << 8)))
+}
+
+/// Writes 8 Q6 values (two pixels) into row `parity` of the pair.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn put(dst: &mut [i32; 8], v: __m256i, parity: usize) {
+    if parity == 0 {
+        store32(dst, v);
+    } else {
+        let old = load32(dst);
+        store32(
+            dst,
+            _mm256_blend_epi16::<0xAA>(old, _mm256_slli_epi32::<16>(v)),
+        );
+    }
+}
+
+/// Writes one Q6 value into row `parity` of the pair (scalar form of [`put`]).
+#[inline]
+fn put1(dst: &mut i32, v: i32, parity: usize) {
+    *dst = if parity == 0 {
+        v
+    } else {
+        (*dst & 0xFFFF) | (v << 16)
+    };
+}
+
+/// `[a | b]` from two pixels' window sums: each pixel's two sample-pair halves added.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn fold2(a: __m256i, b: __m256i) -> __m256i {
+    _mm256_add_epi32(
+        _mm256_permute2x128_si256::<0x20>(a, b),
+        _mm256_permute2x128_si256::<0x31>(a, b),
+    )
+}
+
+/// Four interior pixels `x..x + 4` (window start `x·K + d`, shared weights `wv`).
+#[inline]
+#[target_feature(enable = "avx2")]
+fn group4(
+    row16: &[i16],
+    at: usize,
+    k: usize,
+    wv: &[[i16; 16]],
+    dst: &mut [i32; 16],
+    parity: usize,
+) {
+    // Pixel j's window is `row16[at + 4·K·j..][..16·wv.len()]`: all four inside `grp`.
+    let grp = &row16[at..at + 12 * k + 16 * wv.len()];
+    let p = grp.as_ptr();
+    let mut acc = [_mm256_setzero_si256(); 4];
+    for (g, w) in wv.iter().enumerate() {
+        let w = load(w);
+        for (j, a) in acc.iter_mut().enumerate() {
+            // SAFETY: `4·K·j + 16·g + 16 ≤ 12·K + 16·wv.len() = grp.len()` for `j ≤ 3`,
+            // `g < wv.len()`: the 32 bytes read are inside `grp`; `loadu` has no alignment
+            // requirement.
+            let s = unsafe { _mm256_loadu_si256(p.add(4 * k * j + 16 * g).cast()) };
+            *a = _mm256_add_epi32(*a, _mm256_madd_epi16(s, w));
+        }
+    }
+    let (out, _) = dst.as_chunks_mut::<8>();
+    put(&mut out[0], round_q6(fold2(acc[0], acc[1])), parity);
+    put(&mut out[1], round_q6(fold2(acc[2], acc[3])), parity);
+}
+
+/// One pixel with its own taps (the edges, the interior's last few).
+#[inline]
+#[target_feature(enable = "avx2")]
+fn single(src: &[u8], row16: &[i16], taps: &HTaps, x: usize, parity: usize, dst: &mut [i32]) {
+    let v = taps.vectors[x];
+    let sums: [i32; 4] = if v > 0 {
+        let o = taps.voff[x];
+        let a = window(row16, taps.start[x], &taps.wv[o..o + v]);
+        let s = _mm_add_epi32(_mm256_castsi256_si128(a), _mm256_extracti128_si256::<1>(a));
+        let mut o = [0i32; 4];
+        // SAFETY: `o` is 16 writable bytes; `storeu` has no alignment requirement.
+        unsafe { _mm_storeu_si128(o.as_mut_ptr().cast(), s) };
+        o
+    } else {
+        // A window that does not fit the row: the plain taps from the bytes.
+        let (s, q) = (
+            taps.start[x],
+            &taps.q[taps.qoff[x]..taps.qoff[x] + taps.qlen[x]],
+        );
+        std::array::from_fn(|c| {
+            q.iter()
+                .enumerate()
+                .map(|(i, &qi)| i32::from(qi) * i32::from(src[4 * (s + i) + c]))
+                .sum()
+        })
+    };
+    for (c, &s) in sums.iter().enumerate() {
+        put1(&mut dst[4 * x + c], (s + (1 << 8)) >> 9, parity);
+    }
+}
+
+#[target_feature(enable = "avx2")]
+fn horizontal_avx2(src: &[u8], row16: &mut [i16], taps: &HTaps, parity: usize, dst: &mut [i32]) {
+    widen_pairs(src, row16);
+    let row16 = &*row16;
+    let n = taps.start.len();
+    let (a, b) = taps.fast;
+    let groups = (b - a) / 4;
+    let wv = &taps.wv[taps.fast_voff..taps.fast_voff + taps.fast_vectors];
+    let k = taps.k;
+    for i in 0..groups {
+        let x = a + 4 * i;
+        let at = 4 * ((x * k) as isize + taps.fast_d) as usize;
+        let out: &mut [i32; 16] = (&mut dst[4 * x..4 * x + 16]).try_into().expect("4 pixels");
+        group4(row16, at, k, wv, out, parity);
+    }
+    for x in (0..a).chain(a + 4 * groups..n) {
+        single(src, row16, taps, x, parity, dst);
+    }
+}
+
+#[target_feature(enable = "avx2")]
+fn vertical_avx2(pairs: &[i32], stride: usize, slots: &[usize], w: &[i32], out: &mut [[u8; 4]]) {
+    let n = out.len();
+    let half = _mm256_set1_epi32(1 << 20);
+    // Pixel order after the two in-lane packs: [0 2 4 6 | 1 3 5 7].
+    let order = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);
+    let (groups, _) = out.as_flattened_mut().as_chunks_mut::<64>();
+    for (g, bytes) in groups.iter_mut().enumerate() {
+        let mut acc = [_mm256_setzero_si256(); 8];
+        for (&slot, &wj) in slots.iter().zip(w) {
+            let at = slot * stride + 64 * g;
+            let (src, _) = pairs[at..at + 64].as_chunks::<8>();
+            let wv = _mm256_set1_epi32(wj);
+            for (a, s) in acc.iter_mut().zip(src) {
+                *a = _mm256_add_epi32(*a, _mm256_madd_epi16(load32(s), wv));
+            }
+        }
+        let v = acc.map(|a| _mm256_srai_epi32::<21>(_mm256_add_epi32(a, half)));
+        let (dst, _) = bytes.as_chunks_mut::<32>();
+        for (d, v) in dst.iter_mut().zip(v.chunks_exact(4)) {
+            let lo = _mm256_packs_epi32(v[0], v[1]);
+            let hi = _mm256_packs_epi32(v[2], v[3]);
+            let b = _mm256_permutevar8x32_epi32(_mm256_packus_epi16(lo, hi), order);
+            // SAFETY: `d` is 32 writable bytes; `storeu` has no alignment requirement.
+            unsafe { _mm256_storeu_si256(d.as_mut_ptr().cast(), b) };
+        }
+    }
+    for x in 16 * (n / 16)..n {
+        out[x] = std::array::from_fn(|c| {
+            let sum: i32 = slots
+                .iter()
+                .zip(w)
+                .map(|(&slot, &wj)| {
+                    let v = pairs[slot * stride + 4 * x + c];
+                    i32::from(v as i16) * i32::from(wj as i16) + (v >> 16) * (wj >> 16)
+                })
+                .sum();
+            ((sum + (1 << 20)) >> 21).clamp(0, 255) as u8
+        });
+    }
+}
