@@ -1450,13 +1450,17 @@ mod tests {
             for kernel in kernels() {
                 let tx = AxisTaps::new(&kernel, k, w).unwrap();
                 let ty = AxisTaps::new(&kernel, k, h).unwrap();
-                if !fixed::available(&tx, &ty, k) {
+                if !fixed::applies(&tx, &ty, k) {
                     continue;
                 }
                 taken += 1;
-                let t = resolve_grid(&buf, k, w, h, &kernel, Encoding::Linear).unwrap();
                 let want = fixed::model(&buf, k as usize, &tx, &ty);
-                assert!(t.pixels() == want.as_slice(), "{kernel} {w}x{h} K={k}");
+                let t = fixed::resolve(&buf, k as usize, &tx, &ty).unwrap();
+                assert!(t == want, "{kernel} {w}x{h} K={k}");
+                if fixed::available(&tx, &ty, k) {
+                    let t = resolve_grid(&buf, k, w, h, &kernel, Encoding::Linear).unwrap();
+                    assert!(t.pixels() == want.as_slice(), "{kernel} {w}x{h} K={k}");
+                }
             }
         }
         if std::arch::is_x86_feature_detected!("avx2") {

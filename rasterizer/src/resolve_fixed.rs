@@ -150,6 +150,14 @@ impl HTaps {
     }
 }
 
+#[cfg(target_arch = "x86_64")]
+impl HTaps {
+    /// Scratch values for one widened chunk of the horizontal pass.
+    fn scratch(&self) -> usize {
+        8 * ((avx2::CHUNK - 1) * self.k + 4 * self.fast_vectors)
+    }
+}
+
 /// Vertical taps of every output row as row pairs: pairs `first..first + pairs` (rows
 /// `2m`, `2m + 1`), each pair's two Q15 weights packed in one `i32` (low half: the
 /// even row), the form `vpmaddwd` multiplies a pair-interleaved value by.
@@ -192,6 +200,7 @@ impl VTaps {
         t
     }
 
+    #[inline]
     fn taps(&self, y: usize) -> (usize, &[i32]) {
         let o = self.off[y];
         (self.first[y], &self.packed[o..o + self.pairs[y]])
@@ -200,8 +209,17 @@ impl VTaps {
 
 /// Whether the fixed-point two-pass resolve applies: K even (so every output's window
 /// can start at an even sample and rows pair up), weights that fit ([`LinearI16::fits`]
-/// on both axes), and an AVX2 CPU.
+/// on both axes), an AVX2 CPU, and a filter reaching more than one output pixel from
+/// the centre (more than `2K` taps per output). The box and the tent stay on
+/// [`LinearI16`] / [`LinearBytes`](super::LinearBytes): they read few taps per sample
+/// and are bound by streaming the samples from memory, which those passes measured
+/// faster at.
 pub(super) fn available(tx: &AxisTaps, ty: &AxisTaps, k: u32) -> bool {
+    applies(tx, ty, k) && tx.width() > 2 * k as usize
+}
+
+/// [`available`] without the width rule (the tests run every filter through the path).
+pub(super) fn applies(tx: &AxisTaps, ty: &AxisTaps, k: u32) -> bool {
     k >= 2 && k % 2 == 0 && LinearI16::fits(tx) && LinearI16::fits(ty) && avx2_detected()
 }
 
@@ -235,7 +253,7 @@ pub(super) fn resolve(
         let cpu = avx2::Avx2::detect()?;
         let (w, h) = (tx.outputs(), ty.outputs());
         let (ht, vt) = (HTaps::new(tx, k), VTaps::new(ty));
-        let n_in = w * k;
+        let n_rows = h * k;
         let ring = vt.max_pairs;
         let stride = 4 * w;
         let mut pixels = vec![[0u8; 4]; w * h];
@@ -243,13 +261,14 @@ pub(super) fn resolve(
         pixels.par_chunks_mut(w * band).enumerate().for_each_init(
             || {
                 (
-                    vec![0i16; 4 * n_in],
+                    vec![0i16; ht.scratch()],
                     vec![0i32; ring * stride],
                     vec![usize::MAX; ring],
                     Vec::with_capacity(ring),
                 )
             },
             |(row16, pairs, tags, slots), (bi, out)| {
+                let row = |r: usize| buf.row(r as u32).as_flattened();
                 for (j, orow) in out.chunks_exact_mut(w).enumerate() {
                     let y = bi * band + j;
                     let (first, wp) = vt.taps(y);
@@ -258,10 +277,10 @@ pub(super) fn resolve(
                         let slot = m % ring;
                         if tags[slot] != m {
                             let dst = &mut pairs[slot * stride..(slot + 1) * stride];
-                            for parity in 0..2 {
-                                let src = buf.row((2 * m + parity) as u32).as_flattened();
-                                cpu.horizontal(src, row16, &ht, parity, dst);
-                            }
+                            let pair = [row(2 * m), row(2 * m + 1)];
+                            let ahead =
+                                (2 * m + 3 < n_rows).then(|| [row(2 * m + 2), row(2 * m + 3)]);
+                            cpu.horizontal(pair, ahead, row16, &ht, dst);
                             tags[slot] = m;
                         }
                         slots.push(slot);
@@ -312,8 +331,8 @@ pub(super) fn model(buf: &SampleBuffer, k: usize, tx: &AxisTaps, ty: &AxisTaps) 
             out.push(std::array::from_fn(|c| {
                 let sum: i32 = q
                     .iter()
-                    .enumerate()
-                    .map(|(j, &qj)| i32::from(qj) * rows[s + j][x][c])
+                    .zip(&rows[s..])
+                    .map(|(&qj, row)| i32::from(qj) * row[x][c])
                     .sum();
                 ((sum + (1 << 20)) >> 21).clamp(0, 255) as u8
             }));

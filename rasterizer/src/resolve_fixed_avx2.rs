@@ -24,20 +24,21 @@ impl Avx2 {
         std::arch::is_x86_feature_detected!("avx2").then_some(Self(()))
     }
 
-    /// Filters sample row `src` (`4·K·W` bytes) horizontally into row `parity` of the
-    /// pair `dst` (`4·W` values, each an `i16` pair: low half the even row). `row16`
-    /// is scratch of `src.len()` values.
+    /// Filters the sample rows `2m`, `2m + 1` (`4·K·W` bytes each) horizontally into
+    /// the pair `dst` (`4·W` values, each an `i16` pair: low half the even row),
+    /// prefetching the rows of the next pair. `row16` is scratch of [`HTaps::scratch`]
+    /// values.
     pub(super) fn horizontal(
         self,
-        src: &[u8],
+        rows: [&[u8]; 2],
+        ahead: Option<[&[u8]; 2]>,
         row16: &mut [i16],
         taps: &HTaps,
-        parity: usize,
         dst: &mut [i32],
     ) {
         // SAFETY: `self` exists only if the CPU supports AVX2, all `horizontal_avx2`
         // requires.
-        unsafe { horizontal_avx2(src, row16, taps, parity, dst) }
+        unsafe { horizontal_avx2(rows, ahead, row16, taps, dst) }
     }
 
     /// One output row from its row pairs: pair `j` is `pairs[slots[j]·stride..][..
@@ -76,21 +77,26 @@ fn store32(a: &mut [i32; 8], v: __m256i) {
     unsafe { _mm256_storeu_si256(a.as_mut_ptr().cast(), v) }
 }
 
-/// How far ahead of the widening the sample row is prefetched, in bytes.
-const PREFETCH: usize = 2048;
+/// Interior pixels per widened chunk of the horizontal pass (a multiple of 4).
+pub(super) const CHUNK: usize = 64;
 
 /// Bytes → `i16`, each pair of samples as `[r0 r1 g0 g1 b0 b1 a0 a1]` (the lanes
 /// `vpmaddwd` pairs are one channel of two neighbouring samples).
 #[target_feature(enable = "avx2")]
-fn widen_pairs(src: &[u8], dst: &mut [i16]) {
+fn widen_pairs(src: &[u8], dst: &mut [i16], ahead: &[u8]) {
     let shuffle = _mm_setr_epi8(0, 4, 1, 5, 2, 6, 3, 7, 8, 12, 9, 13, 10, 14, 11, 15);
-    let (s16, s_tail) = src.as_chunks::<16>();
-    let (d16, d_tail) = dst.as_chunks_mut::<16>();
-    for (i, (s, d)) in s16.iter().zip(d16).enumerate() {
-        if i % 4 == 0 {
-            // The row is read once, from memory: ask for the line `PREFETCH` bytes on.
-            let ahead = src[(16 * i + PREFETCH).min(src.len() - 1)..].as_ptr();
-            _mm_prefetch::<_MM_HINT_T0>(ahead.cast());
+    let whole = src.len() / 16 * 16;
+    let (src, s_tail) = src.split_at(whole);
+    let (dst, d_tail) = dst.split_at_mut(whole);
+    for (i, (s, d)) in src
+        .chunks_exact(16)
+        .zip(dst.chunks_exact_mut(16))
+        .enumerate()
+    {
+        if i % 4 == 0 && !ahead.is_empty() {
+            // Sample rows are read once, from memory: ask for the same line of the row
+            // the next pair reads.
+            _mm_prefetch::<_MM_HINT_T0>(ahead[16 * i..].as_ptr().cast());
         }
         // SAFETY: `s` is 16 readable bytes; `loadu` has no alignment requirement.
         let v = unsafe { _mm_loadu_si128(s.as_ptr().cast()) };
@@ -106,15 +112,26 @@ fn widen_pairs(src: &[u8], dst: &mut [i16]) {
     }
 }
 
-/// Σ over the window's vectors of `vpmaddwd(samples, weights)`: per 128-bit half, the
-/// RGBA sums of one sample pair.
+/// The pair shuffle of [`widen_pairs`] for 4 samples (16 bytes).
 #[inline]
 #[target_feature(enable = "avx2")]
-fn window(row16: &[i16], start: usize, wv: &[[i16; 16]]) -> __m256i {
-    let (win, _) = row16[4 * start..4 * start + 16 * wv.len()].as_chunks::<16>();
+fn widen4(s: &[u8; 16]) -> __m256i {
+    let shuffle = _mm_setr_epi8(0, 4, 1, 5, 2, 6, 3, 7, 8, 12, 9, 13, 10, 14, 11, 15);
+    // SAFETY: `s` is 16 readable bytes; `loadu` has no alignment requirement.
+    let v = unsafe { _mm_loadu_si128(s.as_ptr().cast()) };
+    _mm256_cvtepu8_epi16(_mm_shuffle_epi8(v, shuffle))
+}
+
+/// Σ over the window's vectors of `vpmaddwd(samples, weights)`, widening the bytes on
+/// the fly: per 128-bit half, the RGBA sums of one sample pair.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn window(src: &[u8], start: usize, wv: &[[i16; 16]]) -> __m256i {
+    let win = src[4 * start..4 * start + 16 * wv.len()].chunks_exact(16);
     let mut acc = _mm256_setzero_si256();
-    for (s, w) in win.iter().zip(wv) {
-        acc = _mm256_add_epi32(acc, _mm256_madd_epi16(load(s), load(w)));
+    for (s, w) in win.zip(wv) {
+        let s = widen4(s.try_into().expect("16 bytes"));
+        acc = _mm256_add_epi32(acc, _mm256_madd_epi16(s, load(w)));
     }
     acc
 }
@@ -124,31 +141,6 @@ fn window(row16: &[i16], start: usize, wv: &[[i16; 16]]) -> __m256i {
 #[target_feature(enable = "avx2")]
 fn round_q6(v: __m256i) -> __m256i {
     _mm256_srai_epi32::<9>(_mm256_add_epi32(v, _mm256_set1_epi32(1 << 8)))
-}
-
-/// Writes 8 Q6 values (two pixels) into row `parity` of the pair.
-#[inline]
-#[target_feature(enable = "avx2")]
-fn put(dst: &mut [i32; 8], v: __m256i, parity: usize) {
-    if parity == 0 {
-        store32(dst, v);
-    } else {
-        let old = load32(dst);
-        store32(
-            dst,
-            _mm256_blend_epi16::<0xAA>(old, _mm256_slli_epi32::<16>(v)),
-        );
-    }
-}
-
-/// Writes one Q6 value into row `parity` of the pair (scalar form of [`put`]).
-#[inline]
-fn put1(dst: &mut i32, v: i32, parity: usize) {
-    *dst = if parity == 0 {
-        v
-    } else {
-        (*dst & 0xFFFF) | (v << 16)
-    };
 }
 
 /// `[a | b]` from two pixels' window sums: each pixel's two sample-pair halves added.
@@ -161,17 +153,11 @@ fn fold2(a: __m256i, b: __m256i) -> __m256i {
     )
 }
 
-/// Four interior pixels `x..x + 4` (window start `x·K + d`, shared weights `wv`).
+/// Four interior pixels `x..x + 4` (window start `x·K + d`, shared weights `wv`): their
+/// Q6 values as `[x | x + 1]` and `[x + 2 | x + 3]`.
 #[inline]
 #[target_feature(enable = "avx2")]
-fn group4(
-    row16: &[i16],
-    at: usize,
-    k: usize,
-    wv: &[[i16; 16]],
-    dst: &mut [i32; 16],
-    parity: usize,
-) {
+fn group4(row16: &[i16], at: usize, k: usize, wv: &[[i16; 16]]) -> [__m256i; 2] {
     // Pixel j's window is `row16[at + 4·K·j..][..16·wv.len()]`: all four inside `grp`.
     let grp = &row16[at..at + 12 * k + 16 * wv.len()];
     let p = grp.as_ptr();
@@ -186,19 +172,42 @@ fn group4(
             *a = _mm256_add_epi32(*a, _mm256_madd_epi16(s, w));
         }
     }
-    let (out, _) = dst.as_chunks_mut::<8>();
-    put(&mut out[0], round_q6(fold2(acc[0], acc[1])), parity);
-    put(&mut out[1], round_q6(fold2(acc[2], acc[3])), parity);
+    [
+        round_q6(fold2(acc[0], acc[1])),
+        round_q6(fold2(acc[2], acc[3])),
+    ]
 }
 
-/// One pixel with its own taps (the edges, the interior's last few).
+/// The interior groups of one chunk, both rows of the pair, into `out` (4 values per
+/// pixel, a multiple of 4 pixels).
 #[inline]
 #[target_feature(enable = "avx2")]
-fn single(src: &[u8], row16: &[i16], taps: &HTaps, x: usize, parity: usize, dst: &mut [i32]) {
+fn groups(even16: &[i16], odd16: &[i16], k: usize, wv: &[[i16; 16]], out: &mut [i32]) {
+    for (i, out) in out.chunks_exact_mut(16).enumerate() {
+        let at = 16 * k * i;
+        let e = group4(even16, at, k, wv);
+        let o = group4(odd16, at, k, wv);
+        let (lo, hi) = out.split_at_mut(8);
+        store32(lo.try_into().expect("8 values"), interleave(e[0], o[0]));
+        store32(hi.try_into().expect("8 values"), interleave(e[1], o[1]));
+    }
+}
+
+/// A row pair's values: the even row's in the low halves, the odd row's in the high.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn interleave(even: __m256i, odd: __m256i) -> __m256i {
+    _mm256_blend_epi16::<0xAA>(even, _mm256_slli_epi32::<16>(odd))
+}
+
+/// One pixel with its own taps (the edges, the interior's last few): its four sums.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn single(src: &[u8], taps: &HTaps, x: usize) -> [i32; 4] {
     let v = taps.vectors[x];
-    let sums: [i32; 4] = if v > 0 {
+    if v > 0 {
         let o = taps.voff[x];
-        let a = window(row16, taps.start[x], &taps.wv[o..o + v]);
+        let a = window(src, taps.start[x], &taps.wv[o..o + v]);
         let s = _mm_add_epi32(_mm256_castsi256_si128(a), _mm256_extracti128_si256::<1>(a));
         let mut o = [0i32; 4];
         // SAFETY: `o` is 16 writable bytes; `storeu` has no alignment requirement.
@@ -216,29 +225,44 @@ fn single(src: &[u8], row16: &[i16], taps: &HTaps, x: usize, parity: usize, dst:
                 .map(|(i, &qi)| i32::from(qi) * i32::from(src[4 * (s + i) + c]))
                 .sum()
         })
-    };
-    for (c, &s) in sums.iter().enumerate() {
-        put1(&mut dst[4 * x + c], (s + (1 << 8)) >> 9, parity);
     }
 }
 
 #[target_feature(enable = "avx2")]
-fn horizontal_avx2(src: &[u8], row16: &mut [i16], taps: &HTaps, parity: usize, dst: &mut [i32]) {
-    widen_pairs(src, row16);
-    let row16 = &*row16;
+fn horizontal_avx2(
+    rows: [&[u8]; 2],
+    ahead: Option<[&[u8]; 2]>,
+    row16: &mut [i16],
+    taps: &HTaps,
+    dst: &mut [i32],
+) {
     let n = taps.start.len();
     let (a, b) = taps.fast;
-    let groups = (b - a) / 4;
+    let end = a + (b - a) / 4 * 4;
     let wv = &taps.wv[taps.fast_voff..taps.fast_voff + taps.fast_vectors];
     let k = taps.k;
-    for i in 0..groups {
-        let x = a + 4 * i;
-        let at = 4 * ((x * k) as isize + taps.fast_d) as usize;
-        let out: &mut [i32; 16] = (&mut dst[4 * x..4 * x + 16]).try_into().expect("4 pixels");
-        group4(row16, at, k, wv, out, parity);
+    let (even16, odd16) = row16.split_at_mut(row16.len() / 2);
+    // The interior in chunks of `CHUNK` pixels: each chunk's samples of both rows
+    // widened once into `row16` (small enough to stay in L1), then read by every
+    // window over them.
+    let mut x0 = a;
+    while x0 < end {
+        let x1 = (x0 + CHUNK).min(end);
+        let s0 = ((x0 * k) as isize + taps.fast_d) as usize;
+        let len = (x1 - 1 - x0) * k + 4 * wv.len();
+        let bytes = 4 * s0..4 * (s0 + len);
+        let next = |r: usize| ahead.map_or(&[][..], |a| &a[r][bytes.clone()]);
+        widen_pairs(&rows[0][bytes.clone()], &mut even16[..4 * len], next(0));
+        widen_pairs(&rows[1][bytes.clone()], &mut odd16[..4 * len], next(1));
+        groups(even16, odd16, k, wv, &mut dst[4 * x0..4 * x1]);
+        x0 = x1;
     }
-    for x in (0..a).chain(a + 4 * groups..n) {
-        single(src, row16, taps, x, parity, dst);
+    for x in (0..a).chain(end..n) {
+        let (e, o) = (single(rows[0], taps, x), single(rows[1], taps, x));
+        for c in 0..4 {
+            let q6 = |s: i32| (s + (1 << 8)) >> 9;
+            dst[4 * x + c] = (q6(e[c]) & 0xFFFF) | (q6(o[c]) << 16);
+        }
     }
 }
 
@@ -248,20 +272,19 @@ fn vertical_avx2(pairs: &[i32], stride: usize, slots: &[usize], w: &[i32], out: 
     let half = _mm256_set1_epi32(1 << 20);
     // Pixel order after the two in-lane packs: [0 2 4 6 | 1 3 5 7].
     let order = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);
-    let (groups, _) = out.as_flattened_mut().as_chunks_mut::<64>();
-    for (g, bytes) in groups.iter_mut().enumerate() {
+    for (g, bytes) in out.as_flattened_mut().chunks_exact_mut(64).enumerate() {
         let mut acc = [_mm256_setzero_si256(); 8];
         for (&slot, &wj) in slots.iter().zip(w) {
             let at = slot * stride + 64 * g;
-            let (src, _) = pairs[at..at + 64].as_chunks::<8>();
+            let src = pairs[at..at + 64].chunks_exact(8);
             let wv = _mm256_set1_epi32(wj);
             for (a, s) in acc.iter_mut().zip(src) {
-                *a = _mm256_add_epi32(*a, _mm256_madd_epi16(load32(s), wv));
+                let s = load32(s.try_into().expect("8 values"));
+                *a = _mm256_add_epi32(*a, _mm256_madd_epi16(s, wv));
             }
         }
         let v = acc.map(|a| _mm256_srai_epi32::<21>(_mm256_add_epi32(a, half)));
-        let (dst, _) = bytes.as_chunks_mut::<32>();
-        for (d, v) in dst.iter_mut().zip(v.chunks_exact(4)) {
+        for (d, v) in bytes.chunks_exact_mut(32).zip(v.chunks_exact(4)) {
             let lo = _mm256_packs_epi32(v[0], v[1]);
             let hi = _mm256_packs_epi32(v[2], v[3]);
             let b = _mm256_permutevar8x32_epi32(_mm256_packus_epi16(lo, hi), order);
