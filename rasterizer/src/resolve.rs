@@ -840,7 +840,10 @@ impl RowDecode for SrgbBytes {
 /// in registers, decode a sample row once for two output rows, and filter 16
 /// interior pixels per horizontal tap. For a linear target and a filter wider
 /// than a pixel the vertical taps are summed in 16-bit fixed point
-/// (`LinearI16`): within one level of the f32 sums, constant images exact.
+/// (`LinearI16`): within one level of the f32 sums, constant images exact. On an
+/// AVX2 CPU with K even, filters wider than the tent take the two-pass fixed-point
+/// resolve of `resolve_fixed.rs` instead (horizontal first, exact integer sums; the
+/// same bounds).
 /// Otherwise each value sums its taps in tap order with the same operations,
 /// the same bit for bit as a plain per-row, per-pixel loop. Either way the
 /// output is the same on any number of threads.
