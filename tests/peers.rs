@@ -124,17 +124,16 @@ fn plane_nearest_agrees_with_llvmpipe_as_well_as_lavapipe_does() {
 #[test]
 fn sphere_nearest_agrees_with_llvmpipe() {
     check_scene("sphere", "llvmpipe_mesh_nearest.png", 717_600, |c| {
-        // lavapipe reaches 100 % here; texrast is a known few pixels short: 11 of
-        // 2,073,600 differ, all on 16-texel checker-square boundaries where the exact
-        // texture coordinate is within one f32 ulp of the boundary. Allow that much, no
-        // more.
+        // lavapipe reaches 100 % here, and so does texrast: its `1/w` and `a/w` planes
+        // round like llvmpipe's (`rasterizer::gl_plane`), so even the texture
+        // coordinates within an ulp of a 16-texel checker boundary pick the same texel.
         let differing = c.pixels - c.identical;
-        if differing <= 16 && c.identical_pct() >= 99.999 {
+        if differing == 0 {
             Ok(())
         } else {
             Err(format!(
-                "{differing} pixels differ ({:.5} % identical); known shortfall is <= 16, \
-                 lavapipe reaches 100 %",
+                "{differing} pixels differ ({:.5} % identical); llvmpipe and lavapipe \
+                 agree on every pixel",
                 c.identical_pct()
             ))
         }

@@ -1043,14 +1043,17 @@ proptest! {
             prop_assert_eq!(base.stats.triangles_culled, 1);
         }
         // Rotations give the same image and the same coverage, and (up to rounding) the
-        // same attributes.
+        // same attributes: the GL-style `f32` planes (`rasterizer::gl_plane`) round
+        // differently per vertex order (extrapolated to pixel (0, 0), then divided by an
+        // interpolated 1/w): ~1e-5 relative typically, ~4e-3 on the worst sliver of
+        // 20,000 cases.
         for rot in [[b, c, a], [c, a, b]] {
             let f = run_tris(&settings(w, h, CullMode::None), &[rot]);
             prop_assert!(f.image == base.image, "rotation changed the image");
             prop_assert_eq!(&coverage(&f, w, h), &cov);
             for (k, v) in attr_map(&f, w) {
                 let r = attrs[&k];
-                prop_assert!((v - r).abs() <= 1e-5 * r.abs().max(1.0), "attr {} vs {}", v, r);
+                prop_assert!((v - r).abs() <= 1e-2 * r.abs().max(1.0), "attr {} vs {}", v, r);
             }
             prop_assert_eq!(f.stats, base.stats);
         }
@@ -1511,8 +1514,11 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
     /// Orthographic (constant w), attributes = the vertex's window position: every lane of
-    /// every quad, helper or live, carries exactly its own pixel centre, and the quad
-    /// derivatives are exactly (1, 0) / (0, 1).
+    /// every quad, helper or live, carries its own pixel centre, and the quad derivatives
+    /// are (1, 0) / (0, 1), up to the `f32` rounding of the GL-style planes
+    /// (`rasterizer::gl_plane`: a few ulps of the coordinates for most triangles; the
+    /// gradients of a near-degenerate sliver carry more, up to ~0.015 px over 20,000
+    /// cases, so 0.05 px bounds it here).
     #[test]
     fn helper_lanes_extrapolate_the_attribute_plane(
         size in prop::sample::select(vec![(64u32, 64u32), (128, 64), (128, 128), (256, 128)]),
@@ -1527,9 +1533,11 @@ proptest! {
         });
         let frame = run_tris(&settings(w, h, CullMode::None), &[tri]);
         let mut by_quad: HashMap<(u32, u32), [Lane<2>; 4]> = HashMap::new();
+        let near = |a: f32, b: f32| (a - b).abs() <= 0.05;
+        let near4 = |a: [f32; 4], b: f32| a.iter().all(|&v| near(v, b));
         for l in &frame.shader {
-            prop_assert_eq!(l.attrs[0], l.x as f32 + 0.5, "lane {:?}", l);
-            prop_assert_eq!(l.attrs[1], l.y as f32 + 0.5, "lane {:?}", l);
+            prop_assert!(near(l.attrs[0], l.x as f32 + 0.5), "lane {:?}", l);
+            prop_assert!(near(l.attrs[1], l.y as f32 + 0.5), "lane {:?}", l);
             let q = by_quad.entry((l.x & !1, l.y & !1)).or_insert([*l; 4]);
             q[((l.y & 1) * 2 + (l.x & 1)) as usize] = *l;
         }
@@ -1537,10 +1545,10 @@ proptest! {
             for d in [Derivatives::Coarse, Derivatives::Fine] {
                 let xs = q.map(|l| l.attrs[0]);
                 let ys = q.map(|l| l.attrs[1]);
-                prop_assert_eq!(d.ddx(xs), [1.0; 4]);
-                prop_assert_eq!(d.ddy(xs), [0.0; 4]);
-                prop_assert_eq!(d.ddx(ys), [0.0; 4]);
-                prop_assert_eq!(d.ddy(ys), [1.0; 4]);
+                prop_assert!(near4(d.ddx(xs), 1.0), "{:?}", d.ddx(xs));
+                prop_assert!(near4(d.ddy(xs), 0.0), "{:?}", d.ddy(xs));
+                prop_assert!(near4(d.ddx(ys), 0.0), "{:?}", d.ddx(ys));
+                prop_assert!(near4(d.ddy(ys), 1.0), "{:?}", d.ddy(ys));
             }
         }
         let helpers = frame.shader.iter().filter(|l| !l.live).count() as u64;

@@ -6,11 +6,17 @@
 //! `1/w` and `a/w`; per pixel `a = (a/w) / (1/w)`. Depth `z_w` is affine in screen space
 //! and uses one plane directly.
 //!
-//! Planes are kept in `f64` and evaluated once per quad corner: near the horizon of a
-//! grazing plane `1/w` is a small difference of large terms, and `f32` evaluation would
-//! lose most of its bits there (the texel under a pixel would then depend on rounding).
+//! Every plane is kept in `f64` and evaluated once per quad corner: near the horizon of
+//! a grazing plane `1/w` is a small difference of large terms, and `f32` evaluation
+//! would lose most of its bits there. The `1/w` and `a/w` planes of a triangle inside
+//! [`crate::gl_plane::GL_PLANE_MAX_COORD`] carry in addition the `f32` plane of
+//! [`crate::gl_plane`], and are evaluated with that instead: it loses the same bits an
+//! OpenGL CPU rasterizer loses, so texel choices on boundaries agree with it. Depth
+//! always uses the `f64` plane.
 
 use glam::{DVec2, Vec4};
+
+use crate::gl_plane::GlPlane;
 
 /// A screen-space plane `c + dx·px + dy·py` over pixel indices.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -24,6 +30,8 @@ pub struct Plane {
     /// Offsets of the quad lanes TL, TR, BL, BR from TL: `(0, dx, dy, dx + dy)` in
     /// `f32`, derived once per triangle.
     lane_offsets: Vec4,
+    /// The `f32` plane the lanes are evaluated with, when the setup made one.
+    gl: Option<GlPlane>,
 }
 
 impl Plane {
@@ -36,7 +44,24 @@ impl Plane {
             dx,
             dy,
             lane_offsets: Vec4::new(0.0, x, y, x + y),
+            gl: None,
         }
+    }
+
+    /// This plane, evaluated by [`Self::lanes`] with the `f32` plane `gl` of the same
+    /// quantity (the `f64` terms stay for [`Self::at`], [`Self::dx`], [`Self::dy`]).
+    #[must_use]
+    pub fn with_gl(self, gl: GlPlane) -> Plane {
+        Plane {
+            gl: Some(gl),
+            ..self
+        }
+    }
+
+    /// The `f32` plane of [`Self::with_gl`], if any.
+    #[must_use]
+    pub fn gl(&self) -> Option<&GlPlane> {
+        self.gl.as_ref()
     }
 
     /// A plane with the same value everywhere.
@@ -83,11 +108,16 @@ impl Plane {
     }
 
     /// Values at the four pixels of the quad whose top-left pixel is `(px, py)`, in
-    /// lane order TL, TR, BL, BR, as `f32`: the top-left value is evaluated in `f64`
-    /// and rounded once; the other lanes add their small `f32` offsets to it.
+    /// lane order TL, TR, BL, BR, as `f32`: with an `f32` plane
+    /// ([`Self::with_gl`]), its [`GlPlane::lanes`]; otherwise the top-left value is
+    /// evaluated in `f64` and rounded once and the other lanes add their small `f32`
+    /// offsets to it.
     #[inline]
     #[must_use]
     pub fn lanes(&self, px: f64, py: f64) -> Vec4 {
+        if let Some(gl) = &self.gl {
+            return gl.lanes(gl.quad_coords(px, py));
+        }
         Vec4::splat(self.at(px, py) as f32) + self.lane_offsets
     }
 }
@@ -97,7 +127,9 @@ impl Plane {
 /// evaluations at a quad run as one 4-wide vector operation.
 ///
 /// Every value is bit-identical to [`Plane::lanes`] of the same plane (same `f64`
-/// expression `c + dx·px + dy·py`, one rounding to `f32`, the same `f32` lane offsets).
+/// expression `c + dx·px + dy·py`, one rounding to `f32`, the same `f32` lane offsets;
+/// or the same [`GlPlane::lanes`] when the triangle's `1/w` and `a/w` planes all
+/// carry `f32` planes).
 #[derive(Clone, Copy, Debug)]
 pub struct QuadPlanes<const N: usize> {
     /// `c`, `dx`, `dy` of `1/w`, `z`, `a_0/w`, `a_1/w` (zero where `N` has no such
@@ -109,6 +141,8 @@ pub struct QuadPlanes<const N: usize> {
     off: [Vec4; 2],
     /// The `a/w` planes (those past the first two are evaluated from here).
     attrs: [Plane; N],
+    /// The `f32` planes of `1/w` and the `a/w`, when every one of them has one.
+    gl: Option<(GlPlane, [GlPlane; N])>,
 }
 
 impl<const N: usize> QuadPlanes<N> {
@@ -129,6 +163,7 @@ impl<const N: usize> QuadPlanes<N> {
             dy: head(|p| p.dy),
             off: [oow.lane_offsets, z.lane_offsets],
             attrs: *attrs,
+            gl: oow.gl.zip(all_gl(attrs)),
         }
     }
 
@@ -168,6 +203,11 @@ impl<const N: usize> QuadPlanes<N> {
         px: f64,
         py: f64,
     ) -> (Vec4, Vec4, [Vec4; N]) {
+        if let Some((oow, attrs)) = &self.gl {
+            let at = oow.quad_coords(px, py);
+            let z = Vec4::splat((column[1] + row[1]) as f32) + self.off[1];
+            return (oow.lanes(at), z, attrs.map(|a| a.lanes(at)));
+        }
         let v: [f64; 4] = std::array::from_fn(|k| column[k] + row[k]);
         let v = v.map(|v| v as f32);
         let attrs = std::array::from_fn(|k| {
@@ -183,6 +223,15 @@ impl<const N: usize> QuadPlanes<N> {
             attrs,
         )
     }
+}
+
+/// The `f32` planes of `attrs`, when every one has one.
+fn all_gl<const N: usize>(attrs: &[Plane; N]) -> Option<[GlPlane; N]> {
+    let mut out = [GlPlane::default(); N];
+    for (o, a) in out.iter_mut().zip(attrs) {
+        *o = a.gl?;
+    }
+    Some(out)
 }
 
 /// Smallest `1/w` used for a lane. Covered pixels always have `1/w >= 1/far`-ish

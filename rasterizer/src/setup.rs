@@ -13,6 +13,7 @@
 use glam::DVec2;
 
 use crate::fixed::{snap, MAX_COORD_FIXED, SUBPIXEL_BITS, SUBPIXEL_HALF, SUBPIXEL_ONE};
+use crate::gl_plane::{GlPlane, GlSetup};
 use crate::interp::Plane;
 use crate::vertex::ClipVertex;
 
@@ -145,6 +146,10 @@ struct Window {
     z: f64,
     /// `1/w`.
     oow: f64,
+    /// GL window position `(x, y)` (y up), as computed in `f32`.
+    gl: [f32; 2],
+    /// `1/w` as computed in `f32`.
+    rhw: f32,
 }
 
 /// The viewport: target size in pixels.
@@ -174,6 +179,8 @@ impl Viewport {
             pos: DVec2::new(f64::from(xw), f64::from(self.height) - f64::from(yw)),
             z: f64::from(zw),
             oow: f64::from(rhw),
+            gl: [xw, yw],
+            rhw,
         }
     }
 
@@ -216,6 +223,8 @@ impl Viewport {
             (CullMode::Back, true) | (CullMode::Front, false) => return Err(Rejected::Culled),
             _ => {}
         }
+        // The GL-style `f32` planes, in the submitted vertex order (see `gl_plane`).
+        let gl = self.gl_planes(&w, &attrs, clockwise);
         if !clockwise {
             // One winding for the core: swap so the inside is on the positive side.
             w.swap(1, 2);
@@ -238,10 +247,16 @@ impl Viewport {
                 .or_else(|| Plane::through(snapped, f))
                 .unwrap_or_else(|| Plane::constant(f[0]))
         };
-        let oow = plane(w.map(|v| v.oow));
+        let mut oow = plane(w.map(|v| v.oow));
         let z = plane(w.map(|v| v.z));
-        let attrs =
+        let mut attrs: [Plane; N] =
             std::array::from_fn(|k| plane([0, 1, 2].map(|i| f64::from(attrs[i][k]) * w[i].oow)));
+        if let Some((gl_oow, gl_attrs)) = gl {
+            oow = oow.with_gl(gl_oow);
+            for (a, g) in attrs.iter_mut().zip(gl_attrs) {
+                *a = a.with_gl(g);
+            }
+        }
         Ok(Triangle {
             edges,
             bbox,
@@ -249,6 +264,26 @@ impl Viewport {
             z,
             attrs,
         })
+    }
+
+    /// The `f32` planes of `1/w` and of each `a/w` ([`crate::gl_plane`]) for the
+    /// vertices `w` with attributes `attrs` in submitted order, or `None` (the `f64`
+    /// planes alone are used) when the triangle is too large or a plane is not
+    /// finite. A counter-clockwise triangle is set up as `(v1, v0, v2)`.
+    fn gl_planes<const N: usize>(
+        &self,
+        w: &[Window; 3],
+        attrs: &[[f32; N]; 3],
+        clockwise: bool,
+    ) -> Option<(GlPlane, [GlPlane; N])> {
+        let order = if clockwise { [0, 1, 2] } else { [1, 0, 2] };
+        let setup = GlSetup::new(order.map(|i| w[i].gl), self.height)?;
+        let oow = setup.plane(order.map(|i| w[i].rhw))?;
+        let mut planes = [oow; N];
+        for (k, p) in planes.iter_mut().enumerate() {
+            *p = setup.plane(order.map(|i| attrs[i][k] * w[i].rhw))?;
+        }
+        Some((oow, planes))
     }
 
     /// Pixels whose centres lie inside the snapped bounding box, clipped to the viewport.
