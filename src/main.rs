@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::parser::ValueSource;
 use clap::{ArgMatches, Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
-use rasterizer::CullMode;
+use rasterizer::{CullMode, PlaneArithmetic};
 use scenes::SizeOverride;
 use texrast::aa_args::AaArgs;
 use texrast::bench::bench_one;
@@ -65,6 +65,16 @@ enum Command {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Planes {
+    /// The f32 setup and interpolation of a GL CPU rasterizer (Mesa's llvmpipe): texture
+    /// coordinates round as there.
+    Gl,
+    /// The exact plane through the vertices (f64), rounded once per quad corner; the
+    /// same for any vertex order.
+    Exact,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum Cull {
     /// Discard faces clockwise on screen.
     Back,
@@ -115,6 +125,9 @@ struct RenderArgs {
     /// Face culling (given: wins over the scene's render.cull).
     #[arg(long, value_enum, default_value_t = Cull::Back)]
     cull: Cull,
+    /// The arithmetic of the attribute planes.
+    #[arg(long, value_enum, default_value_t = Planes::Gl)]
+    planes: Planes,
     /// Output PNG.
     #[arg(long, default_value = "texrast.png")]
     out: PathBuf,
@@ -360,6 +373,10 @@ fn render(a: &RenderArgs, m: &ArgMatches) -> Result<()> {
         filter,
         counters: a.stats.is_some() || a.json,
         cull,
+        planes: match a.planes {
+            Planes::Gl => PlaneArithmetic::Gl,
+            Planes::Exact => PlaneArithmetic::Exact,
+        },
         aa: apply_scene_aa(&scene, a.aa.clone(), given).settings()?,
         ..RenderOptions::default()
     };

@@ -5,7 +5,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use rasterizer::aa::{AaMode, AaSettings};
-use rasterizer::{ClipVertex, CullMode, Draw, FrameStats, RenderSettings, Target};
+use rasterizer::{ClipVertex, CullMode, Draw, FrameStats, PlaneArithmetic, RenderSettings, Target};
 use scenes::Scene;
 use texunit::cache::{mip_chain, AddressSpace, CacheConfig, CacheStats, Layout, TexelMemory};
 use texunit::{
@@ -95,6 +95,8 @@ pub struct RenderOptions {
     pub heatmap: Option<HeatKind>,
     /// Face culling.
     pub cull: CullMode,
+    /// The arithmetic of the attribute planes (GL's `f32` by default).
+    pub planes: PlaneArithmetic,
     /// Anti-aliasing: supersampling or MSAA and the resolve (off by default).
     pub aa: AaSettings,
 }
@@ -113,6 +115,7 @@ impl Default for RenderOptions {
             layout: Layout::Blocked,
             heatmap: None,
             cull: CullMode::Back,
+            planes: PlaneArithmetic::Gl,
             aa: AaSettings::default(),
         }
     }
@@ -372,6 +375,7 @@ fn run<K: QuadKernel, C: Local>(
         clear: scene.clear_rgba8,
         clear_depth: 1.0,
         cull: opts.cull,
+        planes: opts.planes,
     };
     let (mut frame, resolve_time) = if opts.aa.mode == AaMode::Off {
         (

@@ -16,7 +16,9 @@ use glam::{DVec2, Vec4};
 use rasterizer::aa::{render_aa, render_ssaa_samples, AaMode, AaSettings};
 use rasterizer::positions::{MsaaOffsets, SamplePattern};
 use rasterizer::resolve::Encoding;
-use rasterizer::{ClipVertex, CullMode, Draw, Quad, QuadShader, RenderSettings, Target};
+use rasterizer::{
+    ClipVertex, CullMode, Draw, PlaneArithmetic, Quad, QuadShader, RenderSettings, Target,
+};
 use texrast::render::{render_scene, render_scene_with_progress, RenderOptions};
 use texunit::kernel::Kernel1d;
 
@@ -63,6 +65,7 @@ fn settings(width: u32, height: u32) -> RenderSettings {
         clear: [0, 0, 0, 255],
         clear_depth: 1.0,
         cull: CullMode::None,
+        planes: PlaneArithmetic::Gl,
     }
 }
 

@@ -140,6 +140,29 @@ fn sphere_nearest_agrees_with_llvmpipe() {
     });
 }
 
+/// The exact `f64` planes (`--planes exact`) are the same image up to the texels whose
+/// coordinate lies within an ulp of a checker boundary: a handful of pixels, which the
+/// GL-style `f32` planes of the default resolve as llvmpipe does.
+#[test]
+fn exact_planes_differ_from_llvmpipe_only_on_boundary_ulps() {
+    let scene = scenes::builtin("sphere", WIDTH, HEIGHT).expect("built-in scene");
+    let opts = RenderOptions {
+        filter: FilterChoice::Nearest,
+        cull: CullMode::Back,
+        planes: rasterizer::PlaneArithmetic::Exact,
+        ..RenderOptions::default()
+    };
+    let r = render_scene(&scene, &opts).expect("render");
+    let peer = peer_image("llvmpipe_mesh_nearest.png");
+    let cmp = compare_rgba8(&r.image.as_bytes(), peer.as_raw(), WIDTH).expect("same size");
+    let differing = cmp.pixels - cmp.identical;
+    println!("sphere nearest, exact planes: {differing} pixels differ from llvmpipe");
+    assert!(
+        (1..=16).contains(&differing),
+        "{differing} pixels differ with exact planes (expected a few boundary texels)"
+    );
+}
+
 /// Renders `scene` with `filter` (LOD formula `length`, the closest to llvmpipe's) and
 /// returns the share of pixels differing from the peer image by more than 8 levels.
 fn filtered_over_8(scene: &str, filter: FilterChoice, peer_file: &str) -> (f64, Rendered) {

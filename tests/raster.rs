@@ -18,7 +18,9 @@ use std::collections::HashMap;
 use glam::{DMat4, DVec2, DVec3, DVec4, Vec4};
 use proptest::prelude::*;
 use rasterizer::frame::Frame;
-use rasterizer::{ClipVertex, CullMode, Derivatives, Draw, Quad, QuadShader, RenderSettings};
+use rasterizer::{
+    ClipVertex, CullMode, Derivatives, Draw, PlaneArithmetic, Quad, QuadShader, RenderSettings,
+};
 use texrast::render::{render_scene, FilterChoice, RenderOptions, Rendered};
 
 // ---------------------------------------------------------------------------------------
@@ -89,6 +91,20 @@ fn settings(width: u32, height: u32, cull: CullMode) -> RenderSettings {
         clear: [0, 0, 0, 0],
         clear_depth: 2.0,
         cull,
+        planes: PlaneArithmetic::Gl,
+    }
+}
+
+/// [`settings`] with the given plane arithmetic.
+fn settings_with(
+    width: u32,
+    height: u32,
+    cull: CullMode,
+    planes: PlaneArithmetic,
+) -> RenderSettings {
+    RenderSettings {
+        planes,
+        ..settings(width, height, cull)
     }
 }
 
@@ -1037,25 +1053,31 @@ proptest! {
         let [a, b, c] = tri;
         let base = run_tris(&settings(w, h, CullMode::None), &[[a, b, c]]);
         let cov = coverage(&base, w, h);
-        let attrs = attr_map(&base, w);
         if area == 0.0 {
             prop_assert!(cov.iter().all(|&x| x == 0));
             prop_assert_eq!(base.stats.triangles_culled, 1);
         }
         // Rotations give the same image and the same coverage, and (up to rounding) the
-        // same attributes: the GL-style `f32` planes (`rasterizer::gl_plane`) round
+        // same attributes. The exact `f64` planes round once per quad corner (1e-5
+        // relative bounds it); the GL-style `f32` planes (`rasterizer::gl_plane`) round
         // differently per vertex order (extrapolated to pixel (0, 0), then divided by an
         // interpolated 1/w): ~1e-5 relative typically, ~4e-3 on the worst sliver of
-        // 20,000 cases.
-        for rot in [[b, c, a], [c, a, b]] {
-            let f = run_tris(&settings(w, h, CullMode::None), &[rot]);
-            prop_assert!(f.image == base.image, "rotation changed the image");
-            prop_assert_eq!(&coverage(&f, w, h), &cov);
-            for (k, v) in attr_map(&f, w) {
-                let r = attrs[&k];
-                prop_assert!((v - r).abs() <= 1e-2 * r.abs().max(1.0), "attr {} vs {}", v, r);
+        // 20,000 cases, so 1e-2 bounds them.
+        for (planes, tol) in [(PlaneArithmetic::Exact, 1e-5), (PlaneArithmetic::Gl, 1e-2)] {
+            let s = settings_with(w, h, CullMode::None, planes);
+            let base = run_tris(&s, &[[a, b, c]]);
+            prop_assert_eq!(&coverage(&base, w, h), &cov);
+            let attrs = attr_map(&base, w);
+            for rot in [[b, c, a], [c, a, b]] {
+                let f = run_tris(&s, &[rot]);
+                prop_assert!(f.image == base.image, "rotation changed the image");
+                prop_assert_eq!(&coverage(&f, w, h), &cov);
+                for (k, v) in attr_map(&f, w) {
+                    let r = attrs[&k];
+                    prop_assert!((v - r).abs() <= tol * r.abs().max(1.0), "{:?}: attr {} vs {}", planes, v, r);
+                }
+                prop_assert_eq!(f.stats, base.stats);
             }
-            prop_assert_eq!(f.stats, base.stats);
         }
         // The other winding covers the same pixels with cull None.
         let rev = run_tris(&settings(w, h, CullMode::None), &[[a, c, b]]);
@@ -1515,10 +1537,10 @@ proptest! {
 
     /// Orthographic (constant w), attributes = the vertex's window position: every lane of
     /// every quad, helper or live, carries its own pixel centre, and the quad derivatives
-    /// are (1, 0) / (0, 1), up to the `f32` rounding of the GL-style planes
-    /// (`rasterizer::gl_plane`: a few ulps of the coordinates for most triangles; the
-    /// gradients of a near-degenerate sliver carry more, up to ~0.015 px over 20,000
-    /// cases, so 0.05 px bounds it here).
+    /// are (1, 0) / (0, 1): exactly with the exact planes, and up to the `f32` rounding of
+    /// the GL-style planes (`rasterizer::gl_plane`: a few ulps of the coordinates for most
+    /// triangles; the gradients of a near-degenerate sliver carry more, up to ~0.015 px
+    /// over 20,000 cases, so 0.05 px bounds it here).
     #[test]
     fn helper_lanes_extrapolate_the_attribute_plane(
         size in prop::sample::select(vec![(64u32, 64u32), (128, 64), (128, 128), (256, 128)]),
@@ -1531,13 +1553,14 @@ proptest! {
             let (x, y) = (t[k].0 as f64 / 256.0 * f64::from(w) / 128.0, t[k].1 as f64 / 256.0 * f64::from(h) / 128.0);
             vertex(clip_at(x, y, 0.0, cw, w, h), [x as f32, y as f32])
         });
-        let frame = run_tris(&settings(w, h, CullMode::None), &[tri]);
+        for (planes, tol) in [(PlaneArithmetic::Exact, 0.0), (PlaneArithmetic::Gl, 0.05)] {
+        let frame = run_tris(&settings_with(w, h, CullMode::None, planes), &[tri]);
         let mut by_quad: HashMap<(u32, u32), [Lane<2>; 4]> = HashMap::new();
-        let near = |a: f32, b: f32| (a - b).abs() <= 0.05;
+        let near = |a: f32, b: f32| (a - b).abs() <= tol;
         let near4 = |a: [f32; 4], b: f32| a.iter().all(|&v| near(v, b));
         for l in &frame.shader {
-            prop_assert!(near(l.attrs[0], l.x as f32 + 0.5), "lane {:?}", l);
-            prop_assert!(near(l.attrs[1], l.y as f32 + 0.5), "lane {:?}", l);
+            prop_assert!(near(l.attrs[0], l.x as f32 + 0.5), "{:?}: lane {:?}", planes, l);
+            prop_assert!(near(l.attrs[1], l.y as f32 + 0.5), "{:?}: lane {:?}", planes, l);
             let q = by_quad.entry((l.x & !1, l.y & !1)).or_insert([*l; 4]);
             q[((l.y & 1) * 2 + (l.x & 1)) as usize] = *l;
         }
@@ -1553,6 +1576,7 @@ proptest! {
         }
         let helpers = frame.shader.iter().filter(|l| !l.live).count() as u64;
         prop_assert_eq!(helpers, frame.stats.helper_pixels);
+        }
     }
 }
 

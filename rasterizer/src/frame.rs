@@ -8,6 +8,7 @@ use rayon::prelude::*;
 use crate::bin::{Bins, FULL_TILE, TILE_SIZE};
 use crate::clip::{ClipOutcome, ClipVolume, MAX_POLY};
 use crate::fixed::{guard_band_ndc, MAX_TARGET_SIZE};
+use crate::gl_plane::PlaneArithmetic;
 use crate::interp::{w_quad, QuadPlanes};
 use crate::quad::Quad;
 use crate::raster::{for_each_quad_index, intersect, raster_tile_blocks};
@@ -31,6 +32,8 @@ pub struct RenderSettings {
     pub clear_depth: f32,
     /// Face culling.
     pub cull: CullMode,
+    /// The arithmetic of the attribute planes (default: GL's `f32`).
+    pub planes: PlaneArithmetic,
 }
 
 /// One draw: an indexed triangle list and the shader for its quads.
@@ -204,6 +207,7 @@ pub(crate) fn setup_draws<S, const N: usize>(
     let vp = Viewport {
         width: settings.width,
         height: settings.height,
+        planes: settings.planes,
     };
     let vol = ClipVolume {
         gx: guard_band_ndc(settings.width),

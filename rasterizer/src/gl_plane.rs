@@ -29,6 +29,21 @@
 
 use glam::Vec4;
 
+/// The arithmetic of the attribute planes, chosen per frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum PlaneArithmetic {
+    /// The `f32` arithmetic of a GL CPU rasterizer described above: texture
+    /// coordinates round as Mesa's llvmpipe rounds them (the peer scenes' nearest
+    /// renders match it pixel for pixel). Each triangle's planes carry the `f32`
+    /// rounding of its setup: a few ulps on well-shaped triangles, more on slivers,
+    /// and a little different per vertex order.
+    #[default]
+    Gl,
+    /// The `f64` planes of [`crate::interp::Plane`] alone: the exact plane through the
+    /// vertices, rounded once per quad corner; the same values for any vertex order.
+    Exact,
+}
+
 /// Largest window coordinate magnitude (pixels) of a triangle set up with `f32`
 /// planes: the largest target side, `2^14`.
 pub const GL_PLANE_MAX_COORD: f32 = crate::fixed::MAX_TARGET_SIZE as f32;

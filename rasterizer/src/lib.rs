@@ -37,6 +37,7 @@ pub mod target;
 pub mod vertex;
 
 pub use frame::{render, Draw, FrameError, RenderSettings};
+pub use gl_plane::PlaneArithmetic;
 pub use quad::{Derivatives, Quad};
 pub use setup::CullMode;
 pub use shader::QuadShader;

@@ -345,6 +345,7 @@ mod tests {
         let vp = Viewport {
             width: 200,
             height: 150,
+            planes: crate::gl_plane::PlaneArithmetic::Gl,
         };
         // A small deterministic generator (xorshift).
         let mut s = 0x9E37_79B9_7F4A_7C15u64;

@@ -13,7 +13,7 @@
 use glam::DVec2;
 
 use crate::fixed::{snap, MAX_COORD_FIXED, SUBPIXEL_BITS, SUBPIXEL_HALF, SUBPIXEL_ONE};
-use crate::gl_plane::{GlPlane, GlSetup};
+use crate::gl_plane::{GlPlane, GlSetup, PlaneArithmetic};
 use crate::interp::Plane;
 use crate::vertex::ClipVertex;
 
@@ -159,6 +159,8 @@ pub struct Viewport {
     pub width: u32,
     /// Height in pixels.
     pub height: u32,
+    /// The arithmetic of the attribute planes.
+    pub planes: PlaneArithmetic,
 }
 
 impl Viewport {
@@ -224,7 +226,10 @@ impl Viewport {
             _ => {}
         }
         // The GL-style `f32` planes, in the submitted vertex order (see `gl_plane`).
-        let gl = self.gl_planes(&w, &attrs, clockwise);
+        let gl = match self.planes {
+            PlaneArithmetic::Gl => self.gl_planes(&w, &attrs, clockwise),
+            PlaneArithmetic::Exact => None,
+        };
         if !clockwise {
             // One winding for the core: swap so the inside is on the positive side.
             w.swap(1, 2);
@@ -343,6 +348,7 @@ mod tests {
     const VP: Viewport = Viewport {
         width: 64,
         height: 64,
+        planes: PlaneArithmetic::Gl,
     };
 
     fn covered(t: &Triangle<0>, px: i64, py: i64) -> bool {
