@@ -9,11 +9,13 @@ set -eu
 cd "$(dirname "$0")/.."
 PEERS=${PEERS:-../shared/peers}
 OUT=${OUT:-/tmp/texrast-peer-bench}
+# The texrast filters to time (llvmpipe always runs its whole set).
+FILTERS=${FILTERS:-nearest,bilinear,trilinear,aniso,feline,ewa}
 mkdir -p "$OUT"
 cargo build --release --quiet
 python3 "$PEERS/llvmpipe_bench.py" --out "$OUT" --threads 2 --repeat 1 >"$OUT/llvmpipe.log"
 ./target/release/texrast bench --threads 2 --frames 30 --warmup 5 \
-    --filters nearest,bilinear,trilinear,aniso,feline,ewa --max-aniso 16 \
+    --filters "$FILTERS" --max-aniso 16 \
     --json "$OUT/texrast.json" >"$OUT/texrast.md"
 python3 - "$OUT" <<'PY'
 import json, statistics, sys
