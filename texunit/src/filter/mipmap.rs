@@ -5,7 +5,9 @@
 use glam::{DVec4, Vec2, Vec4};
 
 use crate::counters::Counters;
-use crate::filter::texel4::{linear4_quad, nearest4_quad, LevelView, Quad4, TapParams};
+use crate::filter::texel4::{
+    linear4_quad, linear4x2_quad, nearest4_quad, LevelView, Quad4, TapParams,
+};
 use crate::filter::{Footprint, QuadKernel};
 use crate::lanes::for_live_lanes;
 use crate::lod::{final_lod, select_levels, LevelChoice};
@@ -93,11 +95,16 @@ impl<'a> LevelTaps<'a> {
         mask: u8,
         c: &mut C,
     ) -> Quad4 {
-        let a = self.tap(&self.lo, sampler, (s, t, mask), c);
         let Some((hi, w)) = &self.hi else {
-            return a;
+            return self.tap(&self.lo, sampler, (s, t, mask), c);
         };
-        let b = self.tap(hi, sampler, (s, t, mask), c);
+        let [a, b] = match self.filter {
+            Filter::Linear => linear4x2_quad(&self.lo, hi, &self.params, sampler, (s, t, mask), c),
+            Filter::Nearest => [
+                self.tap(&self.lo, sampler, (s, t, mask), c),
+                self.tap(hi, sampler, (s, t, mask), c),
+            ],
+        };
         Quad4::lerp(a, b, *w)
     }
 

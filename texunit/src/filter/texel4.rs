@@ -368,6 +368,40 @@ pub(crate) fn linear4_quad<C: Counters>(
     linear4_portable(v, p, sampler, (s, t, mask), c)
 }
 
+/// The bilinear taps of two levels at the same lanes (the two levels of a trilinear
+/// probe), counted as two taps, `lo` then `hi`, exactly as two [`linear4_quad`] calls
+/// count them; with one addressing pass for both where both take the AVX2 taps.
+#[inline(always)]
+pub(crate) fn linear4x2_quad<C: Counters>(
+    lo: &LevelView<'_>,
+    hi: &LevelView<'_>,
+    p: &TapParams,
+    sampler: &Sampler,
+    lanes: (Vec4, Vec4, u8),
+    c: &mut C,
+) -> [Quad4; 2] {
+    let live = u64::from(lanes.2.count_ones());
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        target_feature = "fma"
+    ))]
+    if let (Some(fl), Some(fh), Some(k)) = (lo.fast.as_ref(), hi.fast.as_ref(), p.fast.as_ref()) {
+        if let Some((q, idx)) = avx2::linear4x2(fl, fh, k, lanes.0, lanes.1) {
+            c.taps(live);
+            count_taps(c, lo.li, lanes.2, &idx[0], true);
+            c.taps(live);
+            count_taps(c, hi.li, lanes.2, &idx[1], true);
+            return q;
+        }
+    }
+    c.taps(live);
+    let a = linear4_quad(lo, p, sampler, lanes, c);
+    c.taps(live);
+    let b = linear4_quad(hi, p, sampler, lanes, c);
+    [a, b]
+}
+
 /// Counts the texels of a tap per live lane, in the order of the per-lane reference
 /// blend (`(x0, y0), (x1, y0), (x0, y1), (x1, y1)`; nearest: one texel).
 #[cfg(all(
@@ -574,6 +608,87 @@ mod tests {
                             c1.texel_fetches,
                             c2.texel_fetches + u64::from(mask.count_ones())
                         );
+                    }
+                }
+            }
+        }
+    }
+
+    /// Every counter call in order (the cache model consumes texels in issue order).
+    #[derive(Default, Debug, PartialEq)]
+    struct Log(Vec<(u8, u32, u32, u32)>);
+
+    impl Counters for Log {
+        fn lookups(&mut self, n: u64) {
+            self.0.push((0, n as u32, 0, 0));
+        }
+        fn probes(&mut self, n: u64) {
+            self.0.push((1, n as u32, 0, 0));
+        }
+        fn taps(&mut self, n: u64) {
+            self.0.push((2, n as u32, 0, 0));
+        }
+        fn texel(&mut self, level: u32, x: u32, y: u32) {
+            self.0.push((3, level, x, y));
+        }
+        fn border(&mut self, n: u64) {
+            self.0.push((4, n as u32, 0, 0));
+        }
+    }
+
+    /// The fused two-level taps against two single-level taps: bit-identical colours and
+    /// the same counter calls in the same order, over random coordinates (in and far
+    /// outside the fast path's range), level pairs of power-of-two and other sizes, wraps
+    /// and sub-texel bits.
+    #[test]
+    fn two_level_taps_equal_two_single_level_taps() {
+        let mut seed = 0x2545_f491_u32;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed
+        };
+        for (w, h) in [(16u32, 8u32), (7, 5), (64, 2), (3, 32), (2, 2)] {
+            let tex = Texture::from_fn(w, h, |x, y| {
+                let v = (x * 73 + y * 151) ^ (x * y * 29);
+                [v as u8, (v >> 3) as u8, (v * 7) as u8, (255 - v) as u8]
+            })
+            .unwrap();
+            for wrap in [Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat] {
+                for bits in [0u8, 3, 8] {
+                    let smp = Sampler {
+                        sub_texel_bits: bits,
+                        ..Sampler::trilinear(wrap)
+                    };
+                    let p = TapParams::new(&smp);
+                    let (lo, hi) = (LevelView::new(&tex, 0, &p), LevelView::new(&tex, 1, &p));
+                    for _ in 0..1000 {
+                        let scale = [2.0f32, 40.0, 3e4, 3e6][(next() % 4) as usize];
+                        let mut coord = || {
+                            Vec4::from_array(core::array::from_fn(|_| {
+                                (next() as f32 / u32::MAX as f32 - 0.5) * scale
+                            }))
+                        };
+                        let (s, t) = (coord(), coord());
+                        let mask = (next() % 16) as u8;
+                        let (mut c1, mut c2) = (Log::default(), Log::default());
+                        let fused = linear4x2_quad(&lo, &hi, &p, &smp, (s, t, mask), &mut c1);
+                        c2.taps(u64::from(mask.count_ones()));
+                        let a = linear4_quad(&lo, &p, &smp, (s, t, mask), &mut c2);
+                        c2.taps(u64::from(mask.count_ones()));
+                        let b = linear4_quad(&hi, &p, &smp, (s, t, mask), &mut c2);
+                        assert_eq!(
+                            fused[0].to_lanes(mask),
+                            a.to_lanes(mask),
+                            "{s} {t} {wrap:?}"
+                        );
+                        assert_eq!(
+                            fused[1].to_lanes(mask),
+                            b.to_lanes(mask),
+                            "{s} {t} {wrap:?}"
+                        );
+                        assert_eq!(c1, c2);
                     }
                 }
             }

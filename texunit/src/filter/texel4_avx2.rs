@@ -227,6 +227,80 @@ impl<'a> FastLevel<'a> {
     }
 }
 
+/// The bilinear taps of two levels at the same four lanes' `(s, t)` (the two levels of
+/// a trilinear probe), computed together: the addressing of both in one 8-lane pass
+/// (level `lo` in the low half, `hi` in the high half), then per level the same gathers
+/// and blend as [`FastLevel::linear4`], so each level's result is bit-identical to its
+/// own `linear4` (tested). `None` when either level is outside the fast path's range.
+#[inline(always)]
+pub(crate) fn linear4x2(
+    lo: &FastLevel<'_>,
+    hi: &FastLevel<'_>,
+    fs: &FastSampler,
+    s: Vec4,
+    t: Vec4,
+) -> Option<([Quad4; 2], [TapIndices; 2])> {
+    // SAFETY: as in `FastLevel::linear4`: the build enables AVX2 and FMA; the gathers'
+    // own safety is argued at `gather4` and `gather_pairs`.
+    unsafe {
+        let (x, a) = linear_axis8(fs, (&lo.s, &hi.s), s)?;
+        let (y, b) = linear_axis8(fs, (&lo.t, &hi.t), t)?;
+        let w = _mm256_set_m128i(_mm_set1_epi32(hi.w), _mm_set1_epi32(lo.w));
+        let adjacent = _mm256_movemask_epi8(_mm256_cmpeq_epi32(
+            x.hi,
+            _mm256_add_epi32(x.lo, _mm256_set1_epi32(1)),
+        ));
+        let half = |v: __m256i, h: usize| {
+            if h == 0 {
+                _mm256_castsi256_si128(v)
+            } else {
+                _mm256_extracti128_si256::<1>(v)
+            }
+        };
+        let count = |l: &FastLevel<'_>, d: i32| (l.texels.len() / 4) as i32 - d;
+        let mut out = [Quad4::default(); 2];
+        let mut idx = [TapIndices {
+            x: [_mm_setzero_si128(); 2],
+            y: [_mm_setzero_si128(); 2],
+        }; 2];
+        if adjacent == -1 {
+            // Every lane's two texels of a row are neighbours in memory on both levels.
+            let n_pair =
+                _mm256_set_m128i(_mm_set1_epi32(count(hi, 2)), _mm_set1_epi32(count(lo, 2)));
+            let (i0, i1) = (index8(x.lo, y.lo, w, n_pair), index8(x.lo, y.hi, w, n_pair));
+            for (h, l) in [lo, hi].into_iter().enumerate() {
+                let r0 = gather_pairs(l.texels, half(i0, h));
+                let r1 = gather_pairs(l.texels, half(i1, h));
+                out[h].lane = blend_rows((r0, r1), (half(a, h), half(b, h)), fs);
+            }
+        } else {
+            let n_last =
+                _mm256_set_m128i(_mm_set1_epi32(count(hi, 1)), _mm_set1_epi32(count(lo, 1)));
+            let rows = [
+                (index8(x.lo, y.lo, w, n_last), index8(x.hi, y.lo, w, n_last)),
+                (index8(x.lo, y.hi, w, n_last), index8(x.hi, y.hi, w, n_last)),
+            ];
+            for (h, l) in [lo, hi].into_iter().enumerate() {
+                let row = |(i0, i1): (__m256i, __m256i)| {
+                    interleave(
+                        gather4(l.texels, half(i0, h)),
+                        gather4(l.texels, half(i1, h)),
+                    )
+                };
+                out[h].lane =
+                    blend_rows((row(rows[0]), row(rows[1])), (half(a, h), half(b, h)), fs);
+            }
+        }
+        for (h, i) in idx.iter_mut().enumerate() {
+            *i = TapIndices {
+                x: [half(x.lo, h), half(x.hi, h)],
+                y: [half(y.lo, h), half(y.hi, h)],
+            };
+        }
+        Some((out, idx))
+    }
+}
+
 /// `[t0[0], t1[0], t0[1], t1[1] | t0[2], t1[2], t0[3], t1[3]]`: two texels per lane as
 /// one 8-byte element, the layout [`gather_pairs`] reads.
 #[inline]
@@ -371,6 +445,61 @@ fn linear_axis(l: &FastSampler, a: &FastAxis, st: Vec4) -> Option<(Wrapped, __m1
         },
         alpha,
     ))
+}
+
+/// The wrapped texel indices of eight lanes (two levels of four) along one axis.
+#[derive(Clone, Copy)]
+struct Wrapped8 {
+    lo: __m256i,
+    hi: __m256i,
+}
+
+/// [`linear_axis`] of two levels at once: lanes `0..4` on axis `axes.0`, `4..8` on
+/// `axes.1`, both at the four coordinates `st`; the same integer steps per lane.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+fn linear_axis8(
+    l: &FastSampler,
+    axes: (&FastAxis, &FastAxis),
+    st: Vec4,
+) -> Option<(Wrapped8, __m256i)> {
+    let st = __m128::from(st);
+    // `st · size · unit` per half: the same two f32 products as `linear_axis`.
+    let scaled = |a: &FastAxis| __m128::from(Vec4::from(st) * a.size * l.unit);
+    let x = _mm256_set_m128(scaled(axes.1), scaled(axes.0));
+    let f = _mm256_round_ps::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(x);
+    let abs = _mm256_and_ps(f, _mm256_castsi256_ps(_mm256_set1_epi32(i32::MAX)));
+    // NaN compares false, so it leaves the fast path too.
+    if _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(abs, _mm256_set1_ps(l.bound))) != 0xff {
+        return None;
+    }
+    let fixed = _mm256_sub_epi32(_mm256_cvtps_epi32(f), _mm256_set1_epi32(1 << l.bits));
+    let i0 = _mm256_sra_epi32(fixed, _mm_cvtsi32_si128(l.bits as i32 + 1));
+    let frac = _mm256_and_si256(fixed, _mm256_set1_epi32((2 << l.bits) - 1));
+    let alpha = _mm256_srli_epi32::<1>(frac);
+    let i1 = _mm256_add_epi32(i0, _mm256_set1_epi32(1));
+    let and = _mm256_set_m128i(_mm_set1_epi32(axes.1.and), _mm_set1_epi32(axes.0.and));
+    let top = _mm256_set_m128i(_mm_set1_epi32(axes.1.hi), _mm_set1_epi32(axes.0.hi));
+    let wrap = |i: __m256i| {
+        _mm256_min_epi32(
+            _mm256_max_epi32(_mm256_and_si256(i, and), _mm256_setzero_si256()),
+            top,
+        )
+    };
+    Some((
+        Wrapped8 {
+            lo: wrap(i0),
+            hi: wrap(i1),
+        },
+        alpha,
+    ))
+}
+
+/// [`index`] for eight lanes.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+fn index8(x: __m256i, y: __m256i, w: __m256i, n_last: __m256i) -> __m256i {
+    _mm256_min_epu32(_mm256_add_epi32(_mm256_mullo_epi32(y, w), x), n_last)
 }
 
 /// Texel indices `y · w + x`, kept at most `n_last` (they are inside the level by
