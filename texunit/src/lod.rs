@@ -245,6 +245,7 @@ impl LevelChoice {
 /// `d' = base + clamp(lambda, 0, q)` with `q` the last level above the base;
 /// `Nearest`: `d = ceil(d' + 1/2) - 1`; `Linear`: `floor(d')` and the next level,
 /// weighted by `frac(d')` truncated to `mipmap_bits`; `None`: the base level.
+#[inline]
 #[must_use]
 pub fn select_levels(lambda: f32, sampler: &Sampler, levels: u32) -> LevelChoice {
     let last = levels.saturating_sub(1);

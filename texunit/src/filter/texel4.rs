@@ -152,7 +152,12 @@ impl TapParams {
         Self {
             bits,
             one: (1u32 << bits) as f32,
-            border: Vec4::from(sampler.border.rgba()),
+            // Read only when a wrap mode can address the border.
+            border: if uses_border {
+                Vec4::from(sampler.border.rgba())
+            } else {
+                Vec4::ZERO
+            },
             uses_border,
             #[cfg(all(
                 target_arch = "x86_64",
