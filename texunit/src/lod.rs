@@ -85,6 +85,19 @@ impl Jacobian {
     #[inline]
     #[must_use]
     pub fn rho(&self, formula: LodFormula) -> f32 {
+        let (a, b, c, d) = (self.ux, self.vx, self.uy, self.vy);
+        if formula == LodFormula::Length
+            && a.is_finite()
+            && b.is_finite()
+            && c.is_finite()
+            && d.is_finite()
+        {
+            // `max(hypot(a, b), hypot(c, d))` with one root: the square root and the
+            // rounding to `f32` are monotonic, so the larger of the two rounded roots is
+            // the rounded root of the larger sum (bit-identical, tested).
+            let (a, b, c, d) = (f64::from(a), f64::from(b), f64::from(c), f64::from(d));
+            return (a * a + b * b).max(c * c + d * d).sqrt() as f32;
+        }
         let (x, y) = self.scale_factors(formula);
         x.max(y)
     }
@@ -299,6 +312,33 @@ mod tests {
 
     fn jac(ux: f32, vx: f32, uy: f32, vy: f32) -> Jacobian {
         Jacobian { ux, vx, uy, vy }
+    }
+
+    #[test]
+    fn length_rho_is_the_larger_scale_factor_bit_for_bit() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut bits = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed as u32
+        };
+        for i in 0..400_000 {
+            let v = |b: u32| {
+                if i % 2 == 0 {
+                    f32::from_bits(b)
+                } else {
+                    (b as f32 / u32::MAX as f32 - 0.5) * 2048.0
+                }
+            };
+            let j = jac(v(bits()), v(bits()), v(bits()), v(bits()));
+            let (x, y) = j.scale_factors(LodFormula::Length);
+            let (got, want) = (j.rho(LodFormula::Length), x.max(y));
+            assert!(
+                got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan()),
+                "{j:?}"
+            );
+        }
     }
 
     #[test]
