@@ -54,6 +54,22 @@ use crate::sampler::{Pipeline, Sampler, Wrap};
 use crate::texture::Texture;
 use crate::unorm::texel_to_vec4_raw;
 
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx2",
+    target_feature = "fma"
+))]
+#[path = "ewa_avx2.rs"]
+mod avx2;
+
+/// Whether the RGBA8 `Repeat` chords take the AVX2 loop ([`avx2`], eight texels per
+/// iteration): when the build enables AVX2 and FMA.
+const SIMD: bool = cfg!(all(
+    target_arch = "x86_64",
+    target_feature = "avx2",
+    target_feature = "fma"
+));
+
 /// The EWA kernel ([`Pipeline::Ewa`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct EwaKernel;
@@ -497,6 +513,13 @@ struct RepeatScan<'a> {
     form: (f32, f32, f32),
     /// Bounding-box half-widths along and across the scan axis.
     bbox: (f32, f32),
+    /// The level prepared for the AVX2 chord loop, when it applies.
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        target_feature = "fma"
+    ))]
+    fast: Option<avx2::Level8<'a>>,
 }
 
 /// [`ewa_lane`] for an RGBA8 UNORM level with `Repeat` on both axes (the common
@@ -506,7 +529,7 @@ struct RepeatScan<'a> {
 /// `sqrt(1/2)` of the centre and the ellipse reaches at least `0.87` texels from it,
 /// see [`RECONSTRUCTION`]).
 #[inline(always)]
-fn ewa_lane_repeat8<const COLS: bool, C: Counters>(
+fn ewa_lane_repeat8<const COLS: bool, const SIMD: bool, C: Counters>(
     sc: &RepeatScan<'_>,
     table: &[f32; PADDED],
     li: u32,
@@ -543,6 +566,41 @@ fn ewa_lane_repeat8<const COLS: bool, C: Counters>(
         repeat_rel(across, base.1, i32::from(vf >= 0.5)),
     );
     let size = along.size();
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        target_feature = "fma"
+    ))]
+    if let (true, Some(l8)) = (SIMD, &sc.fast) {
+        let (a, b, cc) = sc.form;
+        let (dx, dy) = sc.bbox;
+        let bx = ((uf - dx).ceil(), (uf + dx).floor());
+        let ys = (small_int((vf - dy).ceil()), small_int((vf + dy).floor()));
+        let mask = size - 1;
+        let (acc, total, n) = l8.lane(
+            table,
+            (a * BIN_SCALE, b * BIN_SCALE, cc * BIN_SCALE),
+            &sc.chords,
+            (uf, vf),
+            bx,
+            ys,
+            base,
+            r,
+            |line, pos, m| {
+                for i in 0..m {
+                    let p = pos.wrapping_add(i as i32) as u32 & mask;
+                    let (x, y) = if COLS { (line, p) } else { (p, line) };
+                    c.texel(li, x, y);
+                }
+            },
+        );
+        return Sums {
+            acc,
+            total,
+            n: u64::from(n),
+            r: Some(r),
+        };
+    }
     let (mut acc, mut total, mut n) = (Vec4::ZERO, 0.0f32, 0u32);
     for_each_span(sc.form, &sc.chords, (uf, vf), sc.bbox, |sp| {
         let line = repeat_rel(across, base.1, sp.line);
@@ -590,8 +648,9 @@ fn ewa_lane_repeat8<const COLS: bool, C: Counters>(
     sums
 }
 
-/// EWA of four lanes on level `li`.
-fn ewa_level4<C: Counters>(
+/// EWA of four lanes on level `li`; `SIMD`: the RGBA8 `Repeat` chords take the AVX2
+/// loop (where the build has it).
+fn ewa_level4<const SIMD: bool, C: Counters>(
     tex: &Texture,
     sampler: &Sampler,
     plan: &EwaPlan,
@@ -629,6 +688,16 @@ fn ewa_level4<C: Counters>(
                     chords: k.cols,
                     form: (k.c, k.b, k.a),
                     bbox: (k.dv, k.du),
+                    #[cfg(all(
+                        target_arch = "x86_64",
+                        target_feature = "avx2",
+                        target_feature = "fma"
+                    ))]
+                    fast: if SIMD {
+                        avx2::Level8::new(bytes, (row, 4), ay, ax)
+                    } else {
+                        None
+                    },
                 }
             } else {
                 RepeatScan {
@@ -639,6 +708,16 @@ fn ewa_level4<C: Counters>(
                     chords: k.rows,
                     form: (k.a, k.b, k.c),
                     bbox: (k.du, k.dv),
+                    #[cfg(all(
+                        target_arch = "x86_64",
+                        target_feature = "avx2",
+                        target_feature = "fma"
+                    ))]
+                    fast: if SIMD {
+                        avx2::Level8::new(bytes, (4, row), ax, ay)
+                    } else {
+                        None
+                    },
                 }
             })
         }
@@ -648,8 +727,8 @@ fn ewa_level4<C: Counters>(
     for_live_lanes(mask, |i| {
         let uv = (s[i] * w, t[i] * h);
         let sums = match (src, &scan) {
-            (_, Some(sc)) if k.dv > k.du => ewa_lane_repeat8::<true, C>(sc, table, li, uv, c),
-            (_, Some(sc)) => ewa_lane_repeat8::<false, C>(sc, table, li, uv, c),
+            (_, Some(sc)) if k.dv > k.du => ewa_lane_repeat8::<true, SIMD, C>(sc, table, li, uv, c),
+            (_, Some(sc)) => ewa_lane_repeat8::<false, SIMD, C>(sc, table, li, uv, c),
             _ => ewa_lane(lvl, src, wrap, table, &k, li, uv, border, c),
         };
         // The bilinear unit takes four texels per operation.
@@ -673,20 +752,35 @@ impl QuadKernel for EwaKernel {
         mask: u8,
         c: &mut C,
     ) -> [Vec4; 4] {
-        let Footprint::Jacobian(j) = fp else {
-            return MipmapKernel::sample4(tex, sampler, s, t, fp, mask, c);
-        };
-        c.probes(u64::from(mask.count_ones()));
-        let plan = ewa_plan(j, sampler.effective_max_anisotropy());
-        let choice = levels_for(tex, sampler, plan.lambda_base);
-        let a = ewa_level4(tex, sampler, &plan, choice.lo, (s, t, mask), c);
-        if !choice.blends() {
-            return a;
-        }
-        let b = ewa_level4(tex, sampler, &plan, choice.hi, (s, t, mask), c);
-        let w = choice.weight as f32 / (1u32 << choice.bits) as f32;
-        for_live_lanes(mask, |i| a[i] + (b[i] - a[i]) * w)
+        sample4_with::<SIMD, C>(tex, sampler, s, t, fp, mask, c)
     }
+}
+
+/// [`EwaKernel::sample4`]; `SIMD`: the RGBA8 `Repeat` chords take the AVX2 loop (where
+/// the build has it), else the portable one.
+#[inline(always)]
+fn sample4_with<const SIMD: bool, C: Counters>(
+    tex: &Texture,
+    sampler: &Sampler,
+    s: Vec4,
+    t: Vec4,
+    fp: &Footprint,
+    mask: u8,
+    c: &mut C,
+) -> [Vec4; 4] {
+    let Footprint::Jacobian(j) = fp else {
+        return MipmapKernel::sample4(tex, sampler, s, t, fp, mask, c);
+    };
+    c.probes(u64::from(mask.count_ones()));
+    let plan = ewa_plan(j, sampler.effective_max_anisotropy());
+    let choice = levels_for(tex, sampler, plan.lambda_base);
+    let a = ewa_level4::<SIMD, C>(tex, sampler, &plan, choice.lo, (s, t, mask), c);
+    if !choice.blends() {
+        return a;
+    }
+    let b = ewa_level4::<SIMD, C>(tex, sampler, &plan, choice.hi, (s, t, mask), c);
+    let w = choice.weight as f32 / (1u32 << choice.bits) as f32;
+    for_live_lanes(mask, |i| a[i] + (b[i] - a[i]) * w)
 }
 
 #[cfg(test)]

@@ -1,0 +1,286 @@
+//! The AVX2 form of the EWA chord loop of [`ewa`](super::ewa) for RGBA8 UNORM levels
+//! with `Repeat` on both axes: eight texels of a run per iteration.
+//!
+//! Per group of eight consecutive texels of a run (texels `i .. i + 8` of the chord,
+//! counted from the chord's first texel):
+//! - `q(i) = q0 + i dq0 + (ddq / 2) i (i - 1)`, the forward differences of the portable
+//!   loop in closed form, evaluated for the eight texels with two FMAs;
+//! - the weights gathered from the padded table at `round(q) mod PADDED` (the index
+//!   masked to the table, so every gather is in bounds whatever `q` is), then zeroed
+//!   on the lanes past the run's end;
+//! - the eight texels read at once: one masked 32-byte load along a row, or one masked
+//!   gather of eight 4-byte texels a row apart along a column (lanes past the run's end
+//!   are not read), widened to `f32` two texels per vector;
+//! - `sum W (texel - r)` and `sum W` accumulated in vectors for the whole lane and
+//!   reduced once at its end.
+//!
+//! The sums are those of the portable loop in another order (and with `q` evaluated
+//! instead of stepped), so results differ from it by float rounding only; a footprint
+//! of equal texels still sums exact zeros and comes back exactly. The module tests in
+//! `ewa.rs` compare the two paths.
+//!
+//! Compiled when the build enables AVX2 and FMA (`.cargo/config.toml` targets
+//! x86-64-v3); other builds use the portable loop only.
+#![allow(unsafe_code)]
+
+use core::arch::x86_64::*;
+
+use glam::Vec4;
+
+use super::{Chords, MAGIC, PADDED, PAD_OFFSET};
+use crate::address::Axis;
+
+/// The running sums of one lane: `sum W (texel - r)` for texel pairs (four
+/// accumulators, `[rgba, rgba]` each, to keep the FMA chains short) and `sum W` per
+/// lane of the group.
+#[derive(Clone, Copy)]
+struct Acc8 {
+    acc: [__m256; 4],
+    w: __m256,
+    /// The reference texel `r`, twice (`[rgba, rgba]`).
+    r: __m256,
+}
+
+/// An RGBA8 UNORM level with `Repeat` on both axes, both a power of two, prepared for
+/// [`Level8::lane`]: texel `(p, l)` (position `p` along the scan axis, line `l` across
+/// it) at byte `(p << stride_shift) + (l << line_shift)`.
+#[derive(Clone, Copy)]
+pub(super) struct Level8<'a> {
+    bytes: &'a [u8],
+    stride_shift: u32,
+    line_shift: u32,
+    along_mask: i32,
+    across_mask: i32,
+}
+
+impl<'a> Level8<'a> {
+    /// The level of `bytes` scanned along `along` (texels `stride` bytes apart) with
+    /// lines `line_stride` bytes apart across `across`; `None` unless both axes and
+    /// both strides are powers of two and every texel lies in `bytes` with byte
+    /// offsets below `2^31`.
+    pub(super) fn new(
+        bytes: &'a [u8],
+        (stride, line_stride): (usize, usize),
+        along: Axis,
+        across: Axis,
+    ) -> Option<Self> {
+        let (na, nc) = (along.size() as usize, across.size() as usize);
+        let last = (na - 1) * stride + (nc - 1) * line_stride + 4;
+        (along.is_pot()
+            && across.is_pot()
+            && stride.is_power_of_two()
+            && line_stride.is_power_of_two()
+            && last <= bytes.len()
+            && bytes.len() <= i32::MAX as usize)
+            .then_some(Self {
+                bytes,
+                stride_shift: stride.trailing_zeros(),
+                line_shift: line_stride.trailing_zeros(),
+                along_mask: na as i32 - 1,
+                across_mask: nc as i32 - 1,
+            })
+    }
+
+    /// The chord loop of one lane, eight chords (lines `y0 ..= y1` relative to the base
+    /// texel) at a time, one texel of each per iteration: the chord ends of
+    /// `for_each_span` and its forward differences of `q`, with the same `f32`
+    /// operations in the same order (so the same texels and weights), in vectors.
+    /// `form` is the conic times `BIN_SCALE`; `base` the base texel (wrapped);
+    /// `counted(line, pos, n)` is called per chord (wrapped line, unwrapped first
+    /// position, texels) for the counters. Returns `(sum W (texel - r), sum W, texels)`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn lane(
+        &self,
+        table: &[f32; PADDED],
+        (a, b, c): (f32, f32, f32),
+        ch: &Chords,
+        (fx, fy): (f32, f32),
+        (bx0, bx1): (f32, f32),
+        (y0, y1): (i32, i32),
+        base: (u32, u32),
+        r: Vec4,
+        mut counted: impl FnMut(u32, i32, u32),
+    ) -> (Vec4, f32, u32) {
+        let mut acc = Acc8::new(r);
+        // SAFETY: the build enables AVX2 and FMA (this module's `cfg`). Memory: the
+        // table gathers' indices are masked to `0..PADDED` and `table` has `PADDED`
+        // entries; the texel gathers' byte offsets are `(p << stride_shift) + (l <<
+        // line_shift)` with `p`, `l` masked to the axes' sizes, at most the last texel's
+        // offset, which `Level8::new` checked lies in `bytes` (below `2^31`, so the
+        // `i32` offsets are exact); the stores write local arrays.
+        unsafe {
+            let lane_i = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+            let zero = _mm256_setzero_ps();
+            let magic = _mm256_set1_ps(MAGIC);
+            let index_mask = _mm256_set1_epi32(PADDED as i32 - 1);
+            let along_mask = _mm256_set1_epi32(self.along_mask);
+            let across_mask = _mm256_set1_epi32(self.across_mask);
+            let stride_shift = _mm_cvtsi32_si128(self.stride_shift as i32);
+            let line_shift = _mm_cvtsi32_si128(self.line_shift as i32);
+            let one_i = _mm256_set1_epi32(1);
+            let (va, vb, vc) = (_mm256_set1_ps(a), _mm256_set1_ps(b), _mm256_set1_ps(c));
+            let ddq = _mm256_set1_ps(2.0 * a);
+            let (vfx, vfy) = (_mm256_set1_ps(fx), _mm256_set1_ps(fy));
+            let (vbx0, vbx1) = (_mm256_set1_ps(bx0), _mm256_set1_ps(bx1));
+            let (hw0, hw1, slope) = (
+                _mm256_set1_ps(ch.hw0),
+                _mm256_set1_ps(ch.hw1),
+                _mm256_set1_ps(ch.slope),
+            );
+            let pad = _mm256_set1_ps(PAD_OFFSET);
+            let one = _mm256_set1_ps(1.0);
+            let two = _mm256_set1_ps(2.0);
+            let mut total_n = _mm256_setzero_si256();
+            let mut jb = y0;
+            while jb <= y1 {
+                let j = _mm256_add_epi32(_mm256_set1_epi32(jb), lane_i);
+                let live_chord = _mm256_cmpgt_epi32(_mm256_set1_epi32(y1.wrapping_add(1)), j);
+                let h = _mm256_sub_ps(_mm256_cvtepi32_ps(j), vfy);
+                let t = _mm256_sub_ps(hw0, _mm256_mul_ps(_mm256_mul_ps(hw1, h), h));
+                // `max` returns its second operand on NaN, as the portable `t > 0`.
+                let hw = _mm256_sqrt_ps(_mm256_max_ps(t, zero));
+                let xc = _mm256_add_ps(vfx, _mm256_mul_ps(slope, h));
+                let c0 = _mm256_ceil_ps(_mm256_sub_ps(xc, hw));
+                let c1 = _mm256_floor_ps(_mm256_add_ps(xc, hw));
+                // A NaN chord end loses to the box bound (the second operand).
+                let x0 = _mm256_max_ps(c0, vbx0);
+                let x1 = _mm256_min_ps(c1, vbx1);
+                let (p0, p1) = (_mm256_cvttps_epi32(x0), _mm256_cvttps_epi32(x1));
+                let n = _mm256_and_si256(
+                    _mm256_max_epi32(
+                        _mm256_add_epi32(_mm256_sub_epi32(p1, p0), one_i),
+                        _mm256_setzero_si256(),
+                    ),
+                    live_chord,
+                );
+                total_n = _mm256_add_epi32(total_n, n);
+                let d0 = _mm256_sub_ps(x0, vfx);
+                let bh = _mm256_mul_ps(vb, h);
+                let mut q = _mm256_add_ps(
+                    _mm256_add_ps(
+                        _mm256_mul_ps(_mm256_add_ps(_mm256_mul_ps(va, d0), bh), d0),
+                        _mm256_mul_ps(_mm256_mul_ps(vc, h), h),
+                    ),
+                    pad,
+                );
+                let mut dq = _mm256_add_ps(
+                    _mm256_mul_ps(va, _mm256_add_ps(_mm256_mul_ps(two, d0), one)),
+                    bh,
+                );
+                let mut pos = _mm256_add_epi32(p0, _mm256_set1_epi32(base.0 as i32));
+                let line = _mm256_and_si256(
+                    _mm256_add_epi32(j, _mm256_set1_epi32(base.1 as i32)),
+                    across_mask,
+                );
+                let line_off = _mm256_sll_epi32(line, line_shift);
+                let mut ns = [0i32; 8];
+                _mm256_storeu_si256(ns.as_mut_ptr().cast(), n);
+                let mut lines = [0i32; 8];
+                _mm256_storeu_si256(lines.as_mut_ptr().cast(), line);
+                let mut poss = [0i32; 8];
+                _mm256_storeu_si256(poss.as_mut_ptr().cast(), pos);
+                for k in 0..8 {
+                    if ns[k] > 0 {
+                        counted(lines[k] as u32, poss[k], ns[k] as u32);
+                    }
+                }
+                let steps = ns.iter().copied().max().unwrap_or(0);
+                let mut left = n;
+                for _ in 0..steps {
+                    let live = _mm256_cmpgt_epi32(left, _mm256_setzero_si256());
+                    let p = _mm256_and_si256(pos, along_mask);
+                    let off = _mm256_add_epi32(line_off, _mm256_sll_epi32(p, stride_shift));
+                    let px = _mm256_mask_i32gather_epi32::<1>(
+                        _mm256_setzero_si256(),
+                        self.bytes.as_ptr().cast(),
+                        off,
+                        live,
+                    );
+                    let idx =
+                        _mm256_and_si256(_mm256_castps_si256(_mm256_add_ps(q, magic)), index_mask);
+                    let w = _mm256_i32gather_ps::<4>(table.as_ptr(), idx);
+                    acc.add8(px, _mm256_and_ps(w, _mm256_castsi256_ps(live)));
+                    q = _mm256_add_ps(q, dq);
+                    dq = _mm256_add_ps(dq, ddq);
+                    pos = _mm256_add_epi32(pos, one_i);
+                    left = _mm256_sub_epi32(left, one_i);
+                }
+                jb = jb.wrapping_add(8);
+                if jb < y0 {
+                    break;
+                }
+            }
+            let mut ns = [0u32; 8];
+            _mm256_storeu_si256(ns.as_mut_ptr().cast(), total_n);
+            let (sum, total) = acc.finish();
+            (sum, total, ns.iter().sum())
+        }
+    }
+}
+
+impl Acc8 {
+    /// Empty sums of texels relative to `r` (raw `0..=255` values).
+    #[inline(always)]
+    fn new(r: Vec4) -> Self {
+        // SAFETY: the build enables AVX2 (this module's `cfg`); no memory is touched.
+        unsafe {
+            let z = _mm256_setzero_ps();
+            Self {
+                acc: [z; 4],
+                w: z,
+                r: _mm256_setr_ps(r.x, r.y, r.z, r.w, r.x, r.y, r.z, r.w),
+            }
+        }
+    }
+
+    /// Adds eight texels `px` (RGBA8, texel `k` in lane `k`) weighted by `w`.
+    #[inline(always)]
+    fn add8(&mut self, px: __m256i, w: __m256) {
+        // SAFETY: the build enables AVX2 and FMA (this module's `cfg`); no memory is
+        // touched.
+        unsafe {
+            let lo = _mm256_castsi256_si128(px);
+            let hi = _mm256_extracti128_si256::<1>(px);
+            let texels = [
+                _mm256_cvtepu8_epi32(lo),
+                _mm256_cvtepu8_epi32(_mm_srli_si128::<8>(lo)),
+                _mm256_cvtepu8_epi32(hi),
+                _mm256_cvtepu8_epi32(_mm_srli_si128::<8>(hi)),
+            ];
+            // Texels `2k, 2k + 1`: their weights, four times each.
+            let spread = [
+                _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1),
+                _mm256_setr_epi32(2, 2, 2, 2, 3, 3, 3, 3),
+                _mm256_setr_epi32(4, 4, 4, 4, 5, 5, 5, 5),
+                _mm256_setr_epi32(6, 6, 6, 6, 7, 7, 7, 7),
+            ];
+            for k in 0..4 {
+                let d = _mm256_sub_ps(_mm256_cvtepi32_ps(texels[k]), self.r);
+                let wk = _mm256_permutevar8x32_ps(w, spread[k]);
+                self.acc[k] = _mm256_fmadd_ps(d, wk, self.acc[k]);
+            }
+            self.w = _mm256_add_ps(self.w, w);
+        }
+    }
+
+    /// `(sum W (texel - r), sum W)`.
+    #[inline(always)]
+    fn finish(&self) -> (Vec4, f32) {
+        // SAFETY: the build enables AVX2 (this module's `cfg`); the stores write the
+        // local arrays, `storeu` has no alignment requirement.
+        unsafe {
+            let s = _mm256_add_ps(
+                _mm256_add_ps(self.acc[0], self.acc[1]),
+                _mm256_add_ps(self.acc[2], self.acc[3]),
+            );
+            let s = _mm_add_ps(_mm256_castps256_ps128(s), _mm256_extractf128_ps::<1>(s));
+            let mut out = [0.0f32; 4];
+            _mm_storeu_ps(out.as_mut_ptr(), s);
+            let mut w = [0.0f32; 8];
+            _mm256_storeu_ps(w.as_mut_ptr(), self.w);
+            let total = ((w[0] + w[1]) + (w[2] + w[3])) + ((w[4] + w[5]) + (w[6] + w[7]));
+            (Vec4::from_array(out), total)
+        }
+    }
+}
