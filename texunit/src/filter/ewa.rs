@@ -648,9 +648,18 @@ fn ewa_lane_repeat8<const COLS: bool, const SIMD: bool, C: Counters>(
     sums
 }
 
+/// The estimated steps of the AVX2 chord loop over chords `ch` with bounding-box
+/// half-width `across` across them: batches of eight chords times the longest chord,
+/// plus a batch's setup.
+#[inline(always)]
+fn vector_steps(ch: &Chords, across: f32) -> f32 {
+    ((2.0 * across + 1.0) * 0.125).ceil() * (2.0 * ch.hw0.sqrt() + 5.0)
+}
+
 /// EWA of four lanes on level `li`; `SIMD`: the RGBA8 `Repeat` chords take the AVX2
-/// loop (where the build has it).
-fn ewa_level4<const SIMD: bool, C: Counters>(
+/// loop (where the build has it); `VDIR`: it scans in the direction of fewer
+/// [`vector_steps`] (else along the longer axis, as the portable loop).
+fn ewa_level4<const SIMD: bool, const VDIR: bool, C: Counters>(
     tex: &Texture,
     sampler: &Sampler,
     plan: &EwaPlan,
@@ -675,11 +684,19 @@ fn ewa_level4<const SIMD: bool, C: Counters>(
         _ => (Source::Linear, 1.0, border),
     };
     let table = padded_table();
+    // The portable loop scans along the longer axis (fewer chords); the AVX2 loop
+    // (power-of-two levels) runs eight chords side by side, so it costs about
+    // `ceil(chords / 8) · longest chord`: often fewer steps across a thin ellipse.
+    let cols = if SIMD && VDIR && lvl.axis_s().is_pot() && lvl.axis_t().is_pot() {
+        vector_steps(&k.cols, k.du) < vector_steps(&k.rows, k.dv)
+    } else {
+        k.dv > k.du
+    };
     let scan = match src {
         Source::Unorm8(bytes) if wrap == (Wrap::Repeat, Wrap::Repeat) => {
             let (ax, ay) = (lvl.axis_s(), lvl.axis_t());
             let row = lvl.width() as usize * 4;
-            Some(if k.dv > k.du {
+            Some(if cols {
                 RepeatScan {
                     bytes,
                     row,
@@ -727,7 +744,7 @@ fn ewa_level4<const SIMD: bool, C: Counters>(
     for_live_lanes(mask, |i| {
         let uv = (s[i] * w, t[i] * h);
         let sums = match (src, &scan) {
-            (_, Some(sc)) if k.dv > k.du => ewa_lane_repeat8::<true, SIMD, C>(sc, table, li, uv, c),
+            (_, Some(sc)) if cols => ewa_lane_repeat8::<true, SIMD, C>(sc, table, li, uv, c),
             (_, Some(sc)) => ewa_lane_repeat8::<false, SIMD, C>(sc, table, li, uv, c),
             _ => ewa_lane(lvl, src, wrap, table, &k, li, uv, border, c),
         };
@@ -752,14 +769,14 @@ impl QuadKernel for EwaKernel {
         mask: u8,
         c: &mut C,
     ) -> [Vec4; 4] {
-        sample4_with::<SIMD, C>(tex, sampler, s, t, fp, mask, c)
+        sample4_with::<SIMD, SIMD, C>(tex, sampler, s, t, fp, mask, c)
     }
 }
 
 /// [`EwaKernel::sample4`]; `SIMD`: the RGBA8 `Repeat` chords take the AVX2 loop (where
-/// the build has it), else the portable one.
+/// the build has it), else the portable one; `VDIR`: see [`ewa_level4`].
 #[inline(always)]
-fn sample4_with<const SIMD: bool, C: Counters>(
+fn sample4_with<const SIMD: bool, const VDIR: bool, C: Counters>(
     tex: &Texture,
     sampler: &Sampler,
     s: Vec4,
@@ -774,11 +791,11 @@ fn sample4_with<const SIMD: bool, C: Counters>(
     c.probes(u64::from(mask.count_ones()));
     let plan = ewa_plan(j, sampler.effective_max_anisotropy());
     let choice = levels_for(tex, sampler, plan.lambda_base);
-    let a = ewa_level4::<SIMD, C>(tex, sampler, &plan, choice.lo, (s, t, mask), c);
+    let a = ewa_level4::<SIMD, VDIR, C>(tex, sampler, &plan, choice.lo, (s, t, mask), c);
     if !choice.blends() {
         return a;
     }
-    let b = ewa_level4::<SIMD, C>(tex, sampler, &plan, choice.hi, (s, t, mask), c);
+    let b = ewa_level4::<SIMD, VDIR, C>(tex, sampler, &plan, choice.hi, (s, t, mask), c);
     let w = choice.weight as f32 / (1u32 << choice.bits) as f32;
     for_live_lanes(mask, |i| a[i] + (b[i] - a[i]) * w)
 }
@@ -984,6 +1001,125 @@ mod tests {
         );
         let rel = (fast_n as f64 - ref_n as f64).abs() / ref_n as f64;
         assert!(rel < 1e-3, "texels {fast_n} vs {ref_n}");
+    }
+
+    /// Random footprints of the RGBA8 `Repeat` fast path: power-of-two levels (the
+    /// AVX2 chord loop where the build has it) and not (the portable loop either way).
+    fn repeat8_cases(mut f: impl FnMut(&Texture, &Sampler, Vec4, Vec4, &Jacobian)) {
+        use crate::sampler::AnisoMethod;
+        let mut rng = Rng(0x2545_F491_4F6C_DD1D);
+        let noise = |seed: u32| {
+            move |x: u32, y: u32| {
+                let h = (x.wrapping_mul(73_856_093) ^ y.wrapping_mul(19_349_663) ^ seed)
+                    .wrapping_mul(2_654_435_761);
+                h.to_le_bytes()
+            }
+        };
+        let textures = [
+            Texture::from_fn(256, 256, noise(3)).unwrap(),
+            Texture::from_fn(64, 16, noise(4)).unwrap(),
+            Texture::from_fn(8, 4, noise(5)).unwrap(),
+            Texture::from_fn(100, 36, noise(6)).unwrap(),
+        ];
+        for i in 0..20_000u32 {
+            let tex = &textures[i as usize % textures.len()];
+            let smp = Sampler::anisotropic(
+                Wrap::Repeat,
+                AnisoMethod::Ewa,
+                [1.0, 4.0, 16.0, 64.0][(i / 7) as usize % 4],
+            );
+            let (w, h) = (tex.width() as f64, tex.height() as f64);
+            let scale = 2.0f64.powf(f64::from(rng.range(-3.0, 7.6)));
+            let ang = f64::from(rng.range(0.0, 6.3));
+            let aniso = 2.0f64.powf(f64::from(rng.range(0.0, 7.0)));
+            let (c, s_) = (ang.cos(), ang.sin());
+            let j = Jacobian {
+                ux: (scale * aniso * c) as f32,
+                vx: (scale * aniso * s_) as f32,
+                uy: (-scale * s_) as f32,
+                vy: (scale * c) as f32,
+            };
+            let s0 = f64::from(rng.range(-3.0, 4.0));
+            let t0 = f64::from(rng.range(-3.0, 4.0));
+            let s = Vec4::from_array(core::array::from_fn(|k| {
+                (s0 + f64::from(j.ux) * (k & 1) as f64 / w + f64::from(j.uy) * (k >> 1) as f64 / w)
+                    as f32
+            }));
+            let t = Vec4::from_array(core::array::from_fn(|k| {
+                (t0 + f64::from(j.vx) * (k & 1) as f64 / h + f64::from(j.vy) * (k >> 1) as f64 / h)
+                    as f32
+            }));
+            f(tex, &smp, s, t, &j);
+        }
+    }
+
+    /// The AVX2 chord loop against the portable loop on the same footprints. Scanning
+    /// in the same direction: the same texels (equal counters) and weights, the sums
+    /// in another order: every lane within 2e-6 (measured 6.6e-7), 70 % identical
+    /// (measured 80 %). In its own direction (fewer vector steps): texels on the cut
+    /// may move, every lane within 5e-4 (measured 1.3e-4), 99.5 % within 1e-6
+    /// (measured 99.8 %), texel counts within 1e-5 (measured 1 in 10^8).
+    #[test]
+    fn simd_chords_match_the_portable_loop() {
+        use crate::counters::FetchCounters;
+        let (mut lanes, mut exact, mut close, mut worst) = (0u64, 0u64, 0u64, 0.0f32);
+        let mut worst_dir = 0.0f32;
+        let (mut simd_n, mut port_n) = (0u64, 0u64);
+        repeat8_cases(|tex, smp, s, t, j| {
+            let fp = Footprint::Jacobian(*j);
+            let (mut c1, mut c2) = (FetchCounters::default(), FetchCounters::default());
+            let mut c3 = FetchCounters::default();
+            let a = sample4_with::<true, false, _>(tex, smp, s, t, &fp, 0b1111, &mut c1);
+            let b = sample4_with::<false, false, _>(tex, smp, s, t, &fp, 0b1111, &mut c2);
+            let v = sample4_with::<true, true, _>(tex, smp, s, t, &fp, 0b1111, &mut c3);
+            assert_eq!(c1, c2);
+            simd_n += c3.texel_fetches;
+            port_n += c2.texel_fetches;
+            for ((x, y), z) in a.iter().zip(&b).zip(&v) {
+                let d = (*x - *y).abs().max_element();
+                lanes += 1;
+                exact += u64::from(d == 0.0);
+                worst = worst.max(d);
+                let d = (*z - *y).abs().max_element();
+                close += u64::from(d <= 1e-6);
+                worst_dir = worst_dir.max(d);
+            }
+        });
+        eprintln!(
+            "same direction: worst {worst:e}, {exact} of {lanes} exact; own direction: worst \
+             {worst_dir:e}, {close} within 1e-6, texels {simd_n} vs {port_n}"
+        );
+        assert!(worst <= 2e-6, "worst lane {worst}");
+        assert!(exact * 10 >= lanes * 7, "{exact} of {lanes} lanes exact");
+        assert!(worst_dir <= 5e-4, "worst lane {worst_dir}");
+        assert!(
+            close * 1000 >= lanes * 995,
+            "{close} of {lanes} lanes within 1e-6"
+        );
+        let rel = (simd_n as f64 - port_n as f64).abs() / port_n as f64;
+        assert!(rel < 1e-5, "texels {simd_n} vs {port_n}");
+    }
+
+    /// A constant texture comes back exactly on both loops, at any footprint.
+    #[test]
+    fn constant_textures_are_exact_on_both_loops() {
+        use crate::counters::NoCounters;
+        let texel = [201u8, 7, 0, 255];
+        let want = Vec4::from(crate::unorm::texel_to_vec4_raw(texel)) / 255.0;
+        let flat = [
+            Texture::from_fn(256, 256, |_, _| texel).unwrap(),
+            Texture::from_fn(16, 8, |_, _| texel).unwrap(),
+        ];
+        let mut k = 0u32;
+        repeat8_cases(|_, smp, s, t, j| {
+            k += 1;
+            let tex = &flat[k as usize % 2];
+            let fp = Footprint::Jacobian(*j);
+            let a = sample4_with::<true, true, _>(tex, smp, s, t, &fp, 0b1111, &mut NoCounters);
+            let b = sample4_with::<false, false, _>(tex, smp, s, t, &fp, 0b1111, &mut NoCounters);
+            assert_eq!(a, [want; 4]);
+            assert_eq!(b, [want; 4]);
+        });
     }
 
     #[test]
