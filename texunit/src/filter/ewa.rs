@@ -1105,7 +1105,7 @@ mod tests {
     fn constant_textures_are_exact_on_both_loops() {
         use crate::counters::NoCounters;
         let texel = [201u8, 7, 0, 255];
-        let want = Vec4::from(crate::unorm::texel_to_vec4_raw(texel)) / 255.0;
+        let want = texel_to_vec4_raw(texel) / 255.0;
         let flat = [
             Texture::from_fn(256, 256, |_, _| texel).unwrap(),
             Texture::from_fn(16, 8, |_, _| texel).unwrap(),
