@@ -30,6 +30,14 @@
 //! lane within 2e-3 and 99 % within 1e-5; on `plane` 99.99 % of the pixels are
 //! identical and none differs by more than 1/255).
 //!
+//! Built for AVX2 and FMA (the default x86-64-v3 target), that path runs eight chords
+//! side by side on power-of-two levels (`ewa_avx2.rs`: one texel of each chord per
+//! step, texels and weights gathered, the same chord ends, texels and weights as the
+//! portable loop), scanning in the direction of fewer vector steps; other levels and
+//! builds take the portable loop. Against it, on random footprints: 80 % of lanes
+//! identical and all within 6.6e-7 on the same scan direction, within 1.3e-4 with the
+//! chosen one (a texel on the cut moves).
+//!
 //! Cost: each texel read is counted as a fetch; the bilinear unit is charged one tap
 //! per four texels of a lane's loop (as a hardware EWA built on a bilinear engine
 //! would pair them).

@@ -1,23 +1,32 @@
 //! The AVX2 form of the EWA chord loop of [`ewa`](super::ewa) for RGBA8 UNORM levels
-//! with `Repeat` on both axes: eight texels of a run per iteration.
+//! with `Repeat` on both axes, both a power of two: eight chords side by side, one
+//! texel of each per step.
 //!
-//! Per group of eight consecutive texels of a run (texels `i .. i + 8` of the chord,
-//! counted from the chord's first texel):
-//! - `q(i) = q0 + i dq0 + (ddq / 2) i (i - 1)`, the forward differences of the portable
-//!   loop in closed form, evaluated for the eight texels with two FMAs;
-//! - the weights gathered from the padded table at `round(q) mod PADDED` (the index
-//!   masked to the table, so every gather is in bounds whatever `q` is), then zeroed
-//!   on the lanes past the run's end;
-//! - the eight texels read at once: one masked 32-byte load along a row, or one masked
-//!   gather of eight 4-byte texels a row apart along a column (lanes past the run's end
-//!   are not read), widened to `f32` two texels per vector;
-//! - `sum W (texel - r)` and `sum W` accumulated in vectors for the whole lane and
-//!   reduced once at its end.
+//! Eight texels of one chord per step would leave most lanes idle: the chords of the
+//! ellipses a scene produces are short (on `tu_time`'s plane 6.8 texels on average,
+//! most of them 3 to 8), and per-chord work (its ends, a square root, the run split
+//! at the wrap) would stay scalar. Across chords instead, per batch of eight
+//! consecutive chords (lines `j .. j + 8` across the scan axis):
+//! - the chord ends, the texel count and the forward differences of `q` are the
+//!   portable `for_each_span`'s `f32` operations in the same order (no FMA
+//!   contraction), lane by lane: the same texels and the same weights;
+//! - per step, each lane's texel `pos + i` (wrapped by a mask: power-of-two axes) is
+//!   read with one masked gather (lanes whose chord has ended are not read), its
+//!   weight gathered from the padded table at `round(q) mod PADDED` (the index masked
+//!   to the table, so every gather is in bounds whatever `q` is) and zeroed on the
+//!   ended lanes, `q` and `dq` stepped as in the portable loop;
+//! - `sum W (texel - r)` and `sum W` accumulate in vectors for the whole lane (texels
+//!   widened to `f32` two per vector) and are reduced once at its end.
 //!
-//! The sums are those of the portable loop in another order (and with `q` evaluated
-//! instead of stepped), so results differ from it by float rounding only; a footprint
-//! of equal texels still sums exact zeros and comes back exactly. The module tests in
-//! `ewa.rs` compare the two paths.
+//! A batch costs as many steps as its longest chord, so the caller scans in the
+//! direction of fewer estimated steps (`vector_steps`), which for thin ellipses is
+//! often across the major axis (more, shorter chords), unlike the portable loop.
+//!
+//! The sums are the portable loop's in another order, so on the same scan direction
+//! results differ by `f32` summation rounding only (the tests in `ewa.rs` bound both
+//! cases); a footprint of equal texels still sums exact zeros and comes back exactly.
+//! Texels are counted exactly: `counted` is called per chord (a no-op with
+//! `NoCounters`, so the stores feeding it are dead code).
 //!
 //! Compiled when the build enables AVX2 and FMA (`.cargo/config.toml` targets
 //! x86-64-v3); other builds use the portable loop only.
@@ -32,7 +41,7 @@ use crate::address::Axis;
 
 /// The running sums of one lane: `sum W (texel - r)` for texel pairs (four
 /// accumulators, `[rgba, rgba]` each, to keep the FMA chains short) and `sum W` per
-/// lane of the group.
+/// vector lane.
 #[derive(Clone, Copy)]
 struct Acc8 {
     acc: [__m256; 4],
