@@ -16,7 +16,7 @@
 //!   to the table, so every gather is in bounds whatever `q` is) and zeroed on the
 //!   ended lanes, `q` and `dq` stepped as in the portable loop;
 //! - `sum W (texel - r)` and `sum W` accumulate in vectors for the whole lane (texels
-//!   widened to `f32` two per vector) and are reduced once at its end.
+//!   split into one vector per channel, no shuffles) and are reduced once at its end.
 //!
 //! A batch costs as many steps as its longest chord, so the caller scans in the
 //! direction of fewer estimated steps (`vector_steps`), which for thin ellipses is
@@ -39,15 +39,24 @@ use glam::Vec4;
 use super::{Chords, MAGIC, PADDED, PAD_OFFSET};
 use crate::address::Axis;
 
-/// The running sums of one lane: `sum W (texel - r)` for texel pairs (four
-/// accumulators, `[rgba, rgba]` each, to keep the FMA chains short) and `sum W` per
-/// vector lane.
+/// The running sums of one lane per vector lane: `sum W (texel - r)` per channel
+/// (`r, g, b, a`) and `sum W`.
 #[derive(Clone, Copy)]
 struct Acc8 {
     acc: [__m256; 4],
     w: __m256,
-    /// The reference texel `r`, twice (`[rgba, rgba]`).
-    r: __m256,
+    /// The reference texel `r`, one channel per vector.
+    r: [__m256; 4],
+}
+
+/// The sum of the eight lanes of `v`, pairwise.
+#[inline(always)]
+fn hsum(v: __m256) -> f32 {
+    let mut x = [0.0f32; 8];
+    // SAFETY: the build enables AVX (this module's `cfg`); the store writes the local
+    // array, `storeu` has no alignment requirement.
+    unsafe { _mm256_storeu_ps(x.as_mut_ptr(), v) };
+    ((x[0] + x[1]) + (x[2] + x[3])) + ((x[4] + x[5]) + (x[6] + x[7]))
 }
 
 /// An RGBA8 UNORM level with `Repeat` on both axes, both a power of two, prepared for
@@ -238,36 +247,28 @@ impl Acc8 {
             Self {
                 acc: [z; 4],
                 w: z,
-                r: _mm256_setr_ps(r.x, r.y, r.z, r.w, r.x, r.y, r.z, r.w),
+                r: r.to_array().map(|c| _mm256_set1_ps(c)),
             }
         }
     }
 
-    /// Adds eight texels `px` (RGBA8, texel `k` in lane `k`) weighted by `w`.
+    /// Adds eight texels `px` (RGBA8, texel `k` in lane `k`) weighted by `w`, channel
+    /// by channel (no shuffles: the weights apply lane for lane).
     #[inline(always)]
     fn add8(&mut self, px: __m256i, w: __m256) {
         // SAFETY: the build enables AVX2 and FMA (this module's `cfg`); no memory is
         // touched.
         unsafe {
-            let lo = _mm256_castsi256_si128(px);
-            let hi = _mm256_extracti128_si256::<1>(px);
-            let texels = [
-                _mm256_cvtepu8_epi32(lo),
-                _mm256_cvtepu8_epi32(_mm_srli_si128::<8>(lo)),
-                _mm256_cvtepu8_epi32(hi),
-                _mm256_cvtepu8_epi32(_mm_srli_si128::<8>(hi)),
+            let byte = _mm256_set1_epi32(0xff);
+            let channels = [
+                _mm256_and_si256(px, byte),
+                _mm256_and_si256(_mm256_srli_epi32::<8>(px), byte),
+                _mm256_and_si256(_mm256_srli_epi32::<16>(px), byte),
+                _mm256_srli_epi32::<24>(px),
             ];
-            // Texels `2k, 2k + 1`: their weights, four times each.
-            let spread = [
-                _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1),
-                _mm256_setr_epi32(2, 2, 2, 2, 3, 3, 3, 3),
-                _mm256_setr_epi32(4, 4, 4, 4, 5, 5, 5, 5),
-                _mm256_setr_epi32(6, 6, 6, 6, 7, 7, 7, 7),
-            ];
-            for k in 0..4 {
-                let d = _mm256_sub_ps(_mm256_cvtepi32_ps(texels[k]), self.r);
-                let wk = _mm256_permutevar8x32_ps(w, spread[k]);
-                self.acc[k] = _mm256_fmadd_ps(d, wk, self.acc[k]);
+            for (k, ch) in channels.into_iter().enumerate() {
+                let d = _mm256_sub_ps(_mm256_cvtepi32_ps(ch), self.r[k]);
+                self.acc[k] = _mm256_fmadd_ps(d, w, self.acc[k]);
             }
             self.w = _mm256_add_ps(self.w, w);
         }
@@ -276,20 +277,7 @@ impl Acc8 {
     /// `(sum W (texel - r), sum W)`.
     #[inline(always)]
     fn finish(&self) -> (Vec4, f32) {
-        // SAFETY: the build enables AVX2 (this module's `cfg`); the stores write the
-        // local arrays, `storeu` has no alignment requirement.
-        unsafe {
-            let s = _mm256_add_ps(
-                _mm256_add_ps(self.acc[0], self.acc[1]),
-                _mm256_add_ps(self.acc[2], self.acc[3]),
-            );
-            let s = _mm_add_ps(_mm256_castps256_ps128(s), _mm256_extractf128_ps::<1>(s));
-            let mut out = [0.0f32; 4];
-            _mm_storeu_ps(out.as_mut_ptr(), s);
-            let mut w = [0.0f32; 8];
-            _mm256_storeu_ps(w.as_mut_ptr(), self.w);
-            let total = ((w[0] + w[1]) + (w[2] + w[3])) + ((w[4] + w[5]) + (w[6] + w[7]));
-            (Vec4::from_array(out), total)
-        }
+        let [r, g, b, a] = self.acc.map(hsum);
+        (Vec4::new(r, g, b, a), hsum(self.w))
     }
 }
