@@ -1,0 +1,283 @@
+//! The AVX2 form of the EWA chord loop of [`ewa`](super::ewa) for RGBA8 UNORM levels
+//! with `Repeat` on both axes, both a power of two: eight chords side by side, one
+//! texel of each per step.
+//!
+//! Eight texels of one chord per step would leave most lanes idle: the chords of the
+//! ellipses a scene produces are short (on `tu_time`'s plane 6.8 texels on average,
+//! most of them 3 to 8), and per-chord work (its ends, a square root, the run split
+//! at the wrap) would stay scalar. Across chords instead, per batch of eight
+//! consecutive chords (lines `j .. j + 8` across the scan axis):
+//! - the chord ends, the texel count and the forward differences of `q` are the
+//!   portable `for_each_span`'s `f32` operations in the same order (no FMA
+//!   contraction), lane by lane: the same texels and the same weights;
+//! - per step, each lane's texel `pos + i` (wrapped by a mask: power-of-two axes) is
+//!   read with one masked gather (lanes whose chord has ended are not read), its
+//!   weight gathered from the padded table at `round(q) mod PADDED` (the index masked
+//!   to the table, so every gather is in bounds whatever `q` is) and zeroed on the
+//!   ended lanes, `q` and `dq` stepped as in the portable loop;
+//! - `sum W (texel - r)` and `sum W` accumulate in vectors for the whole lane (texels
+//!   split into one vector per channel, no shuffles) and are reduced once at its end.
+//!
+//! A batch costs as many steps as its longest chord, so the caller scans in the
+//! direction of fewer estimated steps (`vector_steps`), which for thin ellipses is
+//! often across the major axis (more, shorter chords), unlike the portable loop.
+//!
+//! The sums are the portable loop's in another order, so on the same scan direction
+//! results differ by `f32` summation rounding only (the tests in `ewa.rs` bound both
+//! cases); a footprint of equal texels still sums exact zeros and comes back exactly.
+//! Texels are counted exactly: `counted` is called per chord (a no-op with
+//! `NoCounters`, so the stores feeding it are dead code).
+//!
+//! Compiled when the build enables AVX2 and FMA (`.cargo/config.toml` targets
+//! x86-64-v3); other builds use the portable loop only.
+#![allow(unsafe_code)]
+
+use core::arch::x86_64::*;
+
+use glam::Vec4;
+
+use super::{Chords, MAGIC, PADDED, PAD_OFFSET};
+use crate::address::Axis;
+
+/// The running sums of one lane per vector lane: `sum W (texel - r)` per channel
+/// (`r, g, b, a`) and `sum W`.
+#[derive(Clone, Copy)]
+struct Acc8 {
+    acc: [__m256; 4],
+    w: __m256,
+    /// The reference texel `r`, one channel per vector.
+    r: [__m256; 4],
+}
+
+/// The sum of the eight lanes of `v`, pairwise.
+#[inline(always)]
+fn hsum(v: __m256) -> f32 {
+    let mut x = [0.0f32; 8];
+    // SAFETY: the build enables AVX (this module's `cfg`); the store writes the local
+    // array, `storeu` has no alignment requirement.
+    unsafe { _mm256_storeu_ps(x.as_mut_ptr(), v) };
+    ((x[0] + x[1]) + (x[2] + x[3])) + ((x[4] + x[5]) + (x[6] + x[7]))
+}
+
+/// An RGBA8 UNORM level with `Repeat` on both axes, both a power of two, prepared for
+/// [`Level8::lane`]: texel `(p, l)` (position `p` along the scan axis, line `l` across
+/// it) at byte `(p << stride_shift) + (l << line_shift)`.
+#[derive(Clone, Copy)]
+pub(super) struct Level8<'a> {
+    bytes: &'a [u8],
+    stride_shift: u32,
+    line_shift: u32,
+    along_mask: i32,
+    across_mask: i32,
+}
+
+impl<'a> Level8<'a> {
+    /// The level of `bytes` scanned along `along` (texels `stride` bytes apart) with
+    /// lines `line_stride` bytes apart across `across`; `None` unless both axes and
+    /// both strides are powers of two and every texel lies in `bytes` with byte
+    /// offsets below `2^31`.
+    pub(super) fn new(
+        bytes: &'a [u8],
+        (stride, line_stride): (usize, usize),
+        along: Axis,
+        across: Axis,
+    ) -> Option<Self> {
+        let (na, nc) = (along.size() as usize, across.size() as usize);
+        let last = (na - 1) * stride + (nc - 1) * line_stride + 4;
+        (along.is_pot()
+            && across.is_pot()
+            && stride.is_power_of_two()
+            && line_stride.is_power_of_two()
+            && last <= bytes.len()
+            && bytes.len() <= i32::MAX as usize)
+            .then_some(Self {
+                bytes,
+                stride_shift: stride.trailing_zeros(),
+                line_shift: line_stride.trailing_zeros(),
+                along_mask: na as i32 - 1,
+                across_mask: nc as i32 - 1,
+            })
+    }
+
+    /// The chord loop of one lane, eight chords (lines `y0 ..= y1` relative to the base
+    /// texel) at a time, one texel of each per iteration: the chord ends of
+    /// `for_each_span` and its forward differences of `q`, with the same `f32`
+    /// operations in the same order (so the same texels and weights), in vectors.
+    /// `form` is the conic times `BIN_SCALE`; `base` the base texel (wrapped);
+    /// `counted(line, pos, n)` is called per chord (wrapped line, unwrapped first
+    /// position, texels) for the counters. Returns `(sum W (texel - r), sum W, texels)`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn lane(
+        &self,
+        table: &[f32; PADDED],
+        (a, b, c): (f32, f32, f32),
+        ch: &Chords,
+        (fx, fy): (f32, f32),
+        (bx0, bx1): (f32, f32),
+        (y0, y1): (i32, i32),
+        base: (u32, u32),
+        r: Vec4,
+        mut counted: impl FnMut(u32, i32, u32),
+    ) -> (Vec4, f32, u32) {
+        let mut acc = Acc8::new(r);
+        // SAFETY: the build enables AVX2 and FMA (this module's `cfg`). Memory: the
+        // table gathers' indices are masked to `0..PADDED` and `table` has `PADDED`
+        // entries; the texel gathers' byte offsets are `(p << stride_shift) + (l <<
+        // line_shift)` with `p`, `l` masked to the axes' sizes, at most the last texel's
+        // offset, which `Level8::new` checked lies in `bytes` (below `2^31`, so the
+        // `i32` offsets are exact); the stores write local arrays.
+        unsafe {
+            let lane_i = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+            let zero = _mm256_setzero_ps();
+            let magic = _mm256_set1_ps(MAGIC);
+            let index_mask = _mm256_set1_epi32(PADDED as i32 - 1);
+            let along_mask = _mm256_set1_epi32(self.along_mask);
+            let across_mask = _mm256_set1_epi32(self.across_mask);
+            let stride_shift = _mm_cvtsi32_si128(self.stride_shift as i32);
+            let line_shift = _mm_cvtsi32_si128(self.line_shift as i32);
+            let one_i = _mm256_set1_epi32(1);
+            let (va, vb, vc) = (_mm256_set1_ps(a), _mm256_set1_ps(b), _mm256_set1_ps(c));
+            let ddq = _mm256_set1_ps(2.0 * a);
+            let (vfx, vfy) = (_mm256_set1_ps(fx), _mm256_set1_ps(fy));
+            let (vbx0, vbx1) = (_mm256_set1_ps(bx0), _mm256_set1_ps(bx1));
+            let (hw0, hw1, slope) = (
+                _mm256_set1_ps(ch.hw0),
+                _mm256_set1_ps(ch.hw1),
+                _mm256_set1_ps(ch.slope),
+            );
+            let pad = _mm256_set1_ps(PAD_OFFSET);
+            let one = _mm256_set1_ps(1.0);
+            let two = _mm256_set1_ps(2.0);
+            let mut total_n = _mm256_setzero_si256();
+            let mut jb = y0;
+            while jb <= y1 {
+                let j = _mm256_add_epi32(_mm256_set1_epi32(jb), lane_i);
+                let live_chord = _mm256_cmpgt_epi32(_mm256_set1_epi32(y1.wrapping_add(1)), j);
+                let h = _mm256_sub_ps(_mm256_cvtepi32_ps(j), vfy);
+                let t = _mm256_sub_ps(hw0, _mm256_mul_ps(_mm256_mul_ps(hw1, h), h));
+                // `max` returns its second operand on NaN, as the portable `t > 0`.
+                let hw = _mm256_sqrt_ps(_mm256_max_ps(t, zero));
+                let xc = _mm256_add_ps(vfx, _mm256_mul_ps(slope, h));
+                let c0 = _mm256_ceil_ps(_mm256_sub_ps(xc, hw));
+                let c1 = _mm256_floor_ps(_mm256_add_ps(xc, hw));
+                // A NaN chord end loses to the box bound (the second operand).
+                let x0 = _mm256_max_ps(c0, vbx0);
+                let x1 = _mm256_min_ps(c1, vbx1);
+                let (p0, p1) = (_mm256_cvttps_epi32(x0), _mm256_cvttps_epi32(x1));
+                let n = _mm256_and_si256(
+                    _mm256_max_epi32(
+                        _mm256_add_epi32(_mm256_sub_epi32(p1, p0), one_i),
+                        _mm256_setzero_si256(),
+                    ),
+                    live_chord,
+                );
+                total_n = _mm256_add_epi32(total_n, n);
+                let d0 = _mm256_sub_ps(x0, vfx);
+                let bh = _mm256_mul_ps(vb, h);
+                let mut q = _mm256_add_ps(
+                    _mm256_add_ps(
+                        _mm256_mul_ps(_mm256_add_ps(_mm256_mul_ps(va, d0), bh), d0),
+                        _mm256_mul_ps(_mm256_mul_ps(vc, h), h),
+                    ),
+                    pad,
+                );
+                let mut dq = _mm256_add_ps(
+                    _mm256_mul_ps(va, _mm256_add_ps(_mm256_mul_ps(two, d0), one)),
+                    bh,
+                );
+                let mut pos = _mm256_add_epi32(p0, _mm256_set1_epi32(base.0 as i32));
+                let line = _mm256_and_si256(
+                    _mm256_add_epi32(j, _mm256_set1_epi32(base.1 as i32)),
+                    across_mask,
+                );
+                let line_off = _mm256_sll_epi32(line, line_shift);
+                let mut ns = [0i32; 8];
+                _mm256_storeu_si256(ns.as_mut_ptr().cast(), n);
+                let mut lines = [0i32; 8];
+                _mm256_storeu_si256(lines.as_mut_ptr().cast(), line);
+                let mut poss = [0i32; 8];
+                _mm256_storeu_si256(poss.as_mut_ptr().cast(), pos);
+                for k in 0..8 {
+                    if ns[k] > 0 {
+                        counted(lines[k] as u32, poss[k], ns[k] as u32);
+                    }
+                }
+                let steps = ns.iter().copied().max().unwrap_or(0);
+                let mut left = n;
+                for _ in 0..steps {
+                    let live = _mm256_cmpgt_epi32(left, _mm256_setzero_si256());
+                    let p = _mm256_and_si256(pos, along_mask);
+                    let off = _mm256_add_epi32(line_off, _mm256_sll_epi32(p, stride_shift));
+                    let px = _mm256_mask_i32gather_epi32::<1>(
+                        _mm256_setzero_si256(),
+                        self.bytes.as_ptr().cast(),
+                        off,
+                        live,
+                    );
+                    let idx =
+                        _mm256_and_si256(_mm256_castps_si256(_mm256_add_ps(q, magic)), index_mask);
+                    let w = _mm256_i32gather_ps::<4>(table.as_ptr(), idx);
+                    acc.add8(px, _mm256_and_ps(w, _mm256_castsi256_ps(live)));
+                    q = _mm256_add_ps(q, dq);
+                    dq = _mm256_add_ps(dq, ddq);
+                    pos = _mm256_add_epi32(pos, one_i);
+                    left = _mm256_sub_epi32(left, one_i);
+                }
+                jb = jb.wrapping_add(8);
+                if jb < y0 {
+                    break;
+                }
+            }
+            let mut ns = [0u32; 8];
+            _mm256_storeu_si256(ns.as_mut_ptr().cast(), total_n);
+            let (sum, total) = acc.finish();
+            (sum, total, ns.iter().sum())
+        }
+    }
+}
+
+impl Acc8 {
+    /// Empty sums of texels relative to `r` (raw `0..=255` values).
+    #[inline(always)]
+    fn new(r: Vec4) -> Self {
+        // SAFETY: the build enables AVX2 (this module's `cfg`); no memory is touched.
+        unsafe {
+            let z = _mm256_setzero_ps();
+            Self {
+                acc: [z; 4],
+                w: z,
+                r: r.to_array().map(|c| _mm256_set1_ps(c)),
+            }
+        }
+    }
+
+    /// Adds eight texels `px` (RGBA8, texel `k` in lane `k`) weighted by `w`, channel
+    /// by channel (no shuffles: the weights apply lane for lane).
+    #[inline(always)]
+    fn add8(&mut self, px: __m256i, w: __m256) {
+        // SAFETY: the build enables AVX2 and FMA (this module's `cfg`); no memory is
+        // touched.
+        unsafe {
+            let byte = _mm256_set1_epi32(0xff);
+            let channels = [
+                _mm256_and_si256(px, byte),
+                _mm256_and_si256(_mm256_srli_epi32::<8>(px), byte),
+                _mm256_and_si256(_mm256_srli_epi32::<16>(px), byte),
+                _mm256_srli_epi32::<24>(px),
+            ];
+            for (k, ch) in channels.into_iter().enumerate() {
+                let d = _mm256_sub_ps(_mm256_cvtepi32_ps(ch), self.r[k]);
+                self.acc[k] = _mm256_fmadd_ps(d, w, self.acc[k]);
+            }
+            self.w = _mm256_add_ps(self.w, w);
+        }
+    }
+
+    /// `(sum W (texel - r), sum W)`.
+    #[inline(always)]
+    fn finish(&self) -> (Vec4, f32) {
+        let [r, g, b, a] = self.acc.map(hsum);
+        (Vec4::new(r, g, b, a), hsum(self.w))
+    }
+}
