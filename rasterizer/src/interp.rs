@@ -58,12 +58,6 @@ impl Plane {
         }
     }
 
-    /// The `f32` plane of [`Self::with_gl`], if any.
-    #[must_use]
-    pub fn gl(&self) -> Option<&GlPlane> {
-        self.gl.as_ref()
-    }
-
     /// A plane with the same value everywhere.
     #[must_use]
     pub fn constant(c: f64) -> Plane {

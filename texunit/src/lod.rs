@@ -314,15 +314,19 @@ mod tests {
         Jacobian { ux, vx, uy, vy }
     }
 
-    #[test]
-    fn length_rho_is_the_larger_scale_factor_bit_for_bit() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut bits = move || {
+    /// A 64-bit xorshift stream from `seed` (non-zero), 32 bits per call.
+    fn xorshift64(mut seed: u64) -> impl FnMut() -> u32 {
+        move || {
             seed ^= seed << 13;
             seed ^= seed >> 7;
             seed ^= seed << 17;
             seed as u32
-        };
+        }
+    }
+
+    #[test]
+    fn length_rho_is_the_larger_scale_factor_bit_for_bit() {
+        let mut bits = xorshift64(0x9e37_79b9_7f4a_7c15);
         for i in 0..400_000 {
             let v = |b: u32| {
                 if i % 2 == 0 {
@@ -343,13 +347,7 @@ mod tests {
 
     #[test]
     fn hypot_matches_libm() {
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        let mut bits = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed as u32
-        };
+        let mut bits = xorshift64(0x2545_f491_4f6c_dd1d);
         let check = |x: f32, y: f32| {
             let (got, want) = (hypot(x, y), x.hypot(y));
             if cfg!(all(target_os = "linux", target_env = "gnu")) {

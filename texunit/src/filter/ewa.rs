@@ -325,7 +325,7 @@ fn weight(table: &[f32; PADDED], p: f32) -> f32 {
 /// The running sums of one lane: `sum W (texel - r)`, `sum W`, texels read and the
 /// first texel `r` (the differences make a footprint of equal texels exact: the sum
 /// is exactly zero).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 struct Sums {
     acc: Vec4,
     total: f32,
@@ -378,12 +378,7 @@ fn ewa_lane<C: Counters>(
     border: Vec4,
     c: &mut C,
 ) -> Sums {
-    let mut sums = Sums {
-        acc: Vec4::ZERO,
-        total: 0.0,
-        n: 0,
-        r: None,
-    };
+    let mut sums = Sums::default();
     // Texel centres at i + 1/2: shift so they sit at integers.
     let (u, v) = (u - 0.5, v - 0.5);
     if !(u.is_finite() && v.is_finite()) {
@@ -544,12 +539,7 @@ fn ewa_lane_repeat8<const COLS: bool, const SIMD: bool, C: Counters>(
     (u, v): (f32, f32),
     c: &mut C,
 ) -> Sums {
-    let mut sums = Sums {
-        acc: Vec4::ZERO,
-        total: 0.0,
-        n: 0,
-        r: None,
-    };
+    let mut sums = Sums::default();
     let (u, v) = (u - 0.5, v - 0.5);
     if !(u.is_finite() && v.is_finite()) {
         return sums;
@@ -704,46 +694,32 @@ fn ewa_level4<const SIMD: bool, const VDIR: bool, C: Counters>(
         Source::Unorm8(bytes) if wrap == (Wrap::Repeat, Wrap::Repeat) => {
             let (ax, ay) = (lvl.axis_s(), lvl.axis_t());
             let row = lvl.width() as usize * 4;
-            Some(if cols {
-                RepeatScan {
-                    bytes,
-                    row,
-                    along: ay,
-                    across: ax,
-                    chords: k.cols,
-                    form: (k.c, k.b, k.a),
-                    bbox: (k.dv, k.du),
-                    #[cfg(all(
-                        target_arch = "x86_64",
-                        target_feature = "avx2",
-                        target_feature = "fma"
-                    ))]
-                    fast: if SIMD {
-                        avx2::Level8::new(bytes, (row, 4), ay, ax)
-                    } else {
-                        None
-                    },
-                }
+            // Chords run along `along` (rows: s; columns: t), stepping across the other.
+            let (along, across, chords, form, bbox) = if cols {
+                (ay, ax, k.cols, (k.c, k.b, k.a), (k.dv, k.du))
             } else {
-                RepeatScan {
-                    bytes,
-                    row,
-                    along: ax,
-                    across: ay,
-                    chords: k.rows,
-                    form: (k.a, k.b, k.c),
-                    bbox: (k.du, k.dv),
-                    #[cfg(all(
-                        target_arch = "x86_64",
-                        target_feature = "avx2",
-                        target_feature = "fma"
-                    ))]
-                    fast: if SIMD {
-                        avx2::Level8::new(bytes, (4, row), ax, ay)
-                    } else {
-                        None
-                    },
-                }
+                (ax, ay, k.rows, (k.a, k.b, k.c), (k.du, k.dv))
+            };
+            Some(RepeatScan {
+                bytes,
+                row,
+                along,
+                across,
+                chords,
+                form,
+                bbox,
+                #[cfg(all(
+                    target_arch = "x86_64",
+                    target_feature = "avx2",
+                    target_feature = "fma"
+                ))]
+                fast: if SIMD {
+                    // Byte steps along and across a chord.
+                    let steps = if cols { (row, 4) } else { (4, row) };
+                    avx2::Level8::new(bytes, steps, along, across)
+                } else {
+                    None
+                },
             })
         }
         _ => None,
@@ -967,28 +943,7 @@ mod tests {
                 [1.0, 4.0, 16.0, 64.0][(i / 15) as usize % 4],
             );
             smp.border = BorderColor::Custom([0.25, 0.5, 0.75, 1.0]);
-            let (w, h) = (tex.width() as f64, tex.height() as f64);
-            // Footprints from 1/8 texel to 200 texels per pixel, any direction.
-            let scale = 2.0f64.powf(f64::from(rng.range(-3.0, 7.6)));
-            let ang = f64::from(rng.range(0.0, 6.3));
-            let aniso = 2.0f64.powf(f64::from(rng.range(0.0, 7.0)));
-            let (c, s_) = (ang.cos(), ang.sin());
-            let j = Jacobian {
-                ux: (scale * aniso * c) as f32,
-                vx: (scale * aniso * s_) as f32,
-                uy: (-scale * s_) as f32,
-                vy: (scale * c) as f32,
-            };
-            let s0 = f64::from(rng.range(-3.0, 4.0));
-            let t0 = f64::from(rng.range(-3.0, 4.0));
-            let s = Vec4::from_array(core::array::from_fn(|k| {
-                (s0 + f64::from(j.ux) * (k & 1) as f64 / w + f64::from(j.uy) * (k >> 1) as f64 / w)
-                    as f32
-            }));
-            let t = Vec4::from_array(core::array::from_fn(|k| {
-                (t0 + f64::from(j.vx) * (k & 1) as f64 / h + f64::from(j.vy) * (k >> 1) as f64 / h)
-                    as f32
-            }));
+            let (j, s, t) = random_footprint(&mut rng, tex);
             let mut cnt = FetchCounters::default();
             let fast =
                 EwaKernel::sample4(tex, &smp, s, t, &Footprint::Jacobian(j), 0b1111, &mut cnt);
@@ -1009,6 +964,34 @@ mod tests {
         );
         let rel = (fast_n as f64 - ref_n as f64).abs() / ref_n as f64;
         assert!(rel < 1e-3, "texels {fast_n} vs {ref_n}");
+    }
+
+    /// A random footprint on `tex`: from 1/8 texel to 200 texels per pixel, anisotropy up
+    /// to 128, any direction, centred anywhere in `[-3, 4)²`; its Jacobian and the four
+    /// lanes' `(s, t)` that give it as coarse derivatives.
+    fn random_footprint(rng: &mut Rng, tex: &Texture) -> (Jacobian, Vec4, Vec4) {
+        let (w, h) = (tex.width() as f64, tex.height() as f64);
+        let scale = 2.0f64.powf(f64::from(rng.range(-3.0, 7.6)));
+        let ang = f64::from(rng.range(0.0, 6.3));
+        let aniso = 2.0f64.powf(f64::from(rng.range(0.0, 7.0)));
+        let (c, s_) = (ang.cos(), ang.sin());
+        let j = Jacobian {
+            ux: (scale * aniso * c) as f32,
+            vx: (scale * aniso * s_) as f32,
+            uy: (-scale * s_) as f32,
+            vy: (scale * c) as f32,
+        };
+        let s0 = f64::from(rng.range(-3.0, 4.0));
+        let t0 = f64::from(rng.range(-3.0, 4.0));
+        let s = Vec4::from_array(core::array::from_fn(|k| {
+            (s0 + f64::from(j.ux) * (k & 1) as f64 / w + f64::from(j.uy) * (k >> 1) as f64 / w)
+                as f32
+        }));
+        let t = Vec4::from_array(core::array::from_fn(|k| {
+            (t0 + f64::from(j.vx) * (k & 1) as f64 / h + f64::from(j.vy) * (k >> 1) as f64 / h)
+                as f32
+        }));
+        (j, s, t)
     }
 
     /// Random footprints of the RGBA8 `Repeat` fast path: power-of-two levels (the
@@ -1036,27 +1019,7 @@ mod tests {
                 AnisoMethod::Ewa,
                 [1.0, 4.0, 16.0, 64.0][(i / 7) as usize % 4],
             );
-            let (w, h) = (tex.width() as f64, tex.height() as f64);
-            let scale = 2.0f64.powf(f64::from(rng.range(-3.0, 7.6)));
-            let ang = f64::from(rng.range(0.0, 6.3));
-            let aniso = 2.0f64.powf(f64::from(rng.range(0.0, 7.0)));
-            let (c, s_) = (ang.cos(), ang.sin());
-            let j = Jacobian {
-                ux: (scale * aniso * c) as f32,
-                vx: (scale * aniso * s_) as f32,
-                uy: (-scale * s_) as f32,
-                vy: (scale * c) as f32,
-            };
-            let s0 = f64::from(rng.range(-3.0, 4.0));
-            let t0 = f64::from(rng.range(-3.0, 4.0));
-            let s = Vec4::from_array(core::array::from_fn(|k| {
-                (s0 + f64::from(j.ux) * (k & 1) as f64 / w + f64::from(j.uy) * (k >> 1) as f64 / w)
-                    as f32
-            }));
-            let t = Vec4::from_array(core::array::from_fn(|k| {
-                (t0 + f64::from(j.vx) * (k & 1) as f64 / h + f64::from(j.vy) * (k >> 1) as f64 / h)
-                    as f32
-            }));
+            let (j, s, t) = random_footprint(&mut rng, tex);
             f(tex, &smp, s, t, &j);
         }
     }

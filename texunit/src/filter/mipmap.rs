@@ -83,9 +83,9 @@ impl<'a> LevelTaps<'a> {
     }
 
     /// [`LevelTaps::sample_quad4`] inlined into its caller: the probe loops, where the
-    /// taps' constants are hoisted out of the loop (measured: 6-8 % fewer instructions
-    /// for aniso and Feline; the single lookup of the isotropic filter is smaller as a
-    /// call).
+    /// taps' constants are hoisted out of the loop (measured with callgrind on
+    /// `tu_time`'s passes: 9-10 % fewer instructions for aniso and Feline; the isotropic
+    /// lookup took 5 % more inlined, so it keeps the call).
     #[inline(always)]
     fn sample_quad4_inlined<C: Counters>(
         &self,

@@ -526,6 +526,38 @@ mod tests {
         .unwrap()
     }
 
+    /// A xorshift stream from `seed` (non-zero).
+    fn xorshift(mut seed: u32) -> impl FnMut() -> u32 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed
+        }
+    }
+
+    /// A `w x h` UNORM8 texture whose neighbouring texels all differ.
+    fn pattern(w: u32, h: u32) -> Texture {
+        Texture::from_fn(w, h, |x, y| {
+            let v = (x * 73 + y * 151) ^ (x * y * 29);
+            [v as u8, (v >> 3) as u8, (v * 7) as u8, (255 - v) as u8]
+        })
+        .unwrap()
+    }
+
+    /// Four lanes' random `(s, t)` within `±scale / 2` for a scale of 2, 40, 3e4 or 3e6
+    /// (in and far outside the AVX2 taps' exact range), and a random lane mask.
+    fn random_lanes(next: &mut impl FnMut() -> u32) -> (Vec4, Vec4, u8) {
+        let scale = [2.0f32, 40.0, 3e4, 3e6][(next() % 4) as usize];
+        let mut coord = || {
+            Vec4::from_array(core::array::from_fn(|_| {
+                (next() as f32 / u32::MAX as f32 - 0.5) * scale
+            }))
+        };
+        let (s, t) = (coord(), coord());
+        (s, t, (next() % 16) as u8)
+    }
+
     #[test]
     fn unorm_taps_match_the_level0_kernels_bit_for_bit() {
         let tex = tex();
@@ -566,19 +598,9 @@ mod tests {
     /// (power of two or not), wraps and sub-texel bits.
     #[test]
     fn vector_taps_equal_the_portable_path_bit_for_bit() {
-        let mut seed = 0x9e37_79b9_u32;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            seed
-        };
+        let mut next = xorshift(0x9e37_79b9);
         for (w, h) in [(16u32, 8u32), (7, 5), (1, 1), (64, 1), (3, 32)] {
-            let tex = Texture::from_fn(w, h, |x, y| {
-                let v = (x * 73 + y * 151) ^ (x * y * 29);
-                [v as u8, (v >> 3) as u8, (v * 7) as u8, (255 - v) as u8]
-            })
-            .unwrap();
+            let tex = pattern(w, h);
             for wrap in [Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat] {
                 for bits in [0u8, 3, 8] {
                     let smp = Sampler {
@@ -588,14 +610,7 @@ mod tests {
                     let p = TapParams::new(&smp);
                     let view = LevelView::of(tex.base(), 0, &p);
                     for _ in 0..2000 {
-                        let scale = [2.0f32, 40.0, 3e4, 3e6][(next() % 4) as usize];
-                        let mut coord = || {
-                            Vec4::from_array(core::array::from_fn(|_| {
-                                (next() as f32 / u32::MAX as f32 - 0.5) * scale
-                            }))
-                        };
-                        let (s, t) = (coord(), coord());
-                        let mask = (next() % 16) as u8;
+                        let (s, t, mask) = random_lanes(&mut next);
                         let (mut c1, mut c2) = (FetchCounters::default(), FetchCounters::default());
                         let fast = linear4_quad(&view, &p, &smp, (s, t, mask), &mut c1);
                         let port = linear4_portable(&view, &p, &smp, (s, t, mask), &mut c2);
@@ -647,19 +662,9 @@ mod tests {
     /// and sub-texel bits.
     #[test]
     fn two_level_taps_equal_two_single_level_taps() {
-        let mut seed = 0x2545_f491_u32;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            seed
-        };
+        let mut next = xorshift(0x2545_f491);
         for (w, h) in [(16u32, 8u32), (7, 5), (64, 2), (3, 32), (2, 2)] {
-            let tex = Texture::from_fn(w, h, |x, y| {
-                let v = (x * 73 + y * 151) ^ (x * y * 29);
-                [v as u8, (v >> 3) as u8, (v * 7) as u8, (255 - v) as u8]
-            })
-            .unwrap();
+            let tex = pattern(w, h);
             for wrap in [Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat] {
                 for bits in [0u8, 3, 8] {
                     let smp = Sampler {
@@ -669,14 +674,7 @@ mod tests {
                     let p = TapParams::new(&smp);
                     let (lo, hi) = (LevelView::new(&tex, 0, &p), LevelView::new(&tex, 1, &p));
                     for _ in 0..1000 {
-                        let scale = [2.0f32, 40.0, 3e4, 3e6][(next() % 4) as usize];
-                        let mut coord = || {
-                            Vec4::from_array(core::array::from_fn(|_| {
-                                (next() as f32 / u32::MAX as f32 - 0.5) * scale
-                            }))
-                        };
-                        let (s, t) = (coord(), coord());
-                        let mask = (next() % 16) as u8;
+                        let (s, t, mask) = random_lanes(&mut next);
                         let (mut c1, mut c2) = (Log::default(), Log::default());
                         let fused = linear4x2_quad(&lo, &hi, &p, &smp, (s, t, mask), &mut c1);
                         c2.taps(u64::from(mask.count_ones()));

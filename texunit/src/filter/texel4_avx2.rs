@@ -170,37 +170,50 @@ impl<'a> FastLevel<'a> {
         unsafe {
             let (x, a) = linear_axis(fs, &self.s, s)?;
             let (y, b) = linear_axis(fs, &self.t, t)?;
-            let texels = self.texels;
-            let w = _mm_set1_epi32(self.w);
-            let adjacent = _mm_movemask_epi8(_mm_cmpeq_epi32(
-                x.hi,
-                _mm_add_epi32(x.lo, _mm_set1_epi32(1)),
-            ));
-            // Per lane and row the texels (x0, x1) as one 8-byte element.
-            let (r0, r1) = if adjacent == 0xffff {
-                // Every lane's two texels of a row are neighbours in memory (no wrap between
-                // them): one 8-byte read per lane and row.
-                let n_pair = _mm_set1_epi32((texels.len() / 4 - 2) as i32);
-                (
-                    gather_pairs(texels, index(x.lo, y.lo, w, n_pair)),
-                    gather_pairs(texels, index(x.lo, y.hi, w, n_pair)),
-                )
-            } else {
-                let n_last = _mm_set1_epi32((texels.len() / 4 - 1) as i32);
-                let row = |y| {
-                    let t0 = gather4(texels, index(x.lo, y, w, n_last));
-                    let t1 = gather4(texels, index(x.hi, y, w, n_last));
-                    interleave(t0, t1)
-                };
-                (row(y.lo), row(y.hi))
-            };
-            let lane = blend_rows((r0, r1), (a, b), fs);
-            let idx = TapIndices {
-                x: [x.lo, x.hi],
-                y: [y.lo, y.hi],
-            };
-            Some((Quad4 { lane }, idx))
+            Some(self.tap((x, a), (y, b), fs))
         }
+    }
+
+    /// The bilinear tap of four lanes from their wrapped indices and weights along
+    /// both axes: the rows' texel pairs gathered, blended by [`blend_rows`].
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn tap(
+        &self,
+        (x, a): (Wrapped, __m128i),
+        (y, b): (Wrapped, __m128i),
+        fs: &FastSampler,
+    ) -> (Quad4, TapIndices) {
+        let texels = self.texels;
+        let w = _mm_set1_epi32(self.w);
+        let adjacent = _mm_movemask_epi8(_mm_cmpeq_epi32(
+            x.hi,
+            _mm_add_epi32(x.lo, _mm_set1_epi32(1)),
+        ));
+        // Per lane and row the texels (x0, x1) as one 8-byte element.
+        let (r0, r1) = if adjacent == 0xffff {
+            // Every lane's two texels of a row are neighbours in memory (no wrap between
+            // them): one 8-byte read per lane and row.
+            let n_pair = _mm_set1_epi32((texels.len() / 4 - 2) as i32);
+            (
+                gather_pairs(texels, index(x.lo, y.lo, w, n_pair)),
+                gather_pairs(texels, index(x.lo, y.hi, w, n_pair)),
+            )
+        } else {
+            let n_last = _mm_set1_epi32((texels.len() / 4 - 1) as i32);
+            let row = |y| {
+                let t0 = gather4(texels, index(x.lo, y, w, n_last));
+                let t1 = gather4(texels, index(x.hi, y, w, n_last));
+                interleave(t0, t1)
+            };
+            (row(y.lo), row(y.hi))
+        };
+        let lane = blend_rows((r0, r1), (a, b), fs);
+        let idx = TapIndices {
+            x: [x.lo, x.hi],
+            y: [y.lo, y.hi],
+        };
+        (Quad4 { lane }, idx)
     }
 
     /// Nearest taps of four lanes at `(s, t)`; `None` outside the fast path's range.
@@ -228,10 +241,9 @@ impl<'a> FastLevel<'a> {
 }
 
 /// The bilinear taps of two levels at the same four lanes' `(s, t)` (the two levels of
-/// a trilinear probe), computed together: the addressing of both in one 8-lane pass
-/// (level `lo` in the low half, `hi` in the high half), then per level the same gathers
-/// and blend as [`FastLevel::linear4`], so each level's result is bit-identical to its
-/// own `linear4` (tested). `None` when either level is outside the fast path's range.
+/// a trilinear probe): the coordinates of both in one 8-lane pass (level `lo` in the
+/// low half, `hi` in the high half), then per level the tap of [`FastLevel::linear4`],
+/// so each level's result is bit-identical to its own `linear4` (tested). `None` when either level is outside the fast path's range.
 #[inline(always)]
 pub(crate) fn linear4x2(
     lo: &FastLevel<'_>,
@@ -243,61 +255,11 @@ pub(crate) fn linear4x2(
     // SAFETY: as in `FastLevel::linear4`: the build enables AVX2 and FMA; the gathers'
     // own safety is argued at `gather4` and `gather_pairs`.
     unsafe {
-        let (x, a) = linear_axis8(fs, (&lo.s, &hi.s), s)?;
-        let (y, b) = linear_axis8(fs, (&lo.t, &hi.t), t)?;
-        let w = _mm256_set_m128i(_mm_set1_epi32(hi.w), _mm_set1_epi32(lo.w));
-        let adjacent = _mm256_movemask_epi8(_mm256_cmpeq_epi32(
-            x.hi,
-            _mm256_add_epi32(x.lo, _mm256_set1_epi32(1)),
-        ));
-        let half = |v: __m256i, h: usize| {
-            if h == 0 {
-                _mm256_castsi256_si128(v)
-            } else {
-                _mm256_extracti128_si256::<1>(v)
-            }
-        };
-        let count = |l: &FastLevel<'_>, d: i32| (l.texels.len() / 4) as i32 - d;
-        let mut out = [Quad4::default(); 2];
-        let mut idx = [TapIndices {
-            x: [_mm_setzero_si128(); 2],
-            y: [_mm_setzero_si128(); 2],
-        }; 2];
-        if adjacent == -1 {
-            // Every lane's two texels of a row are neighbours in memory on both levels.
-            let n_pair =
-                _mm256_set_m128i(_mm_set1_epi32(count(hi, 2)), _mm_set1_epi32(count(lo, 2)));
-            let (i0, i1) = (index8(x.lo, y.lo, w, n_pair), index8(x.lo, y.hi, w, n_pair));
-            for (h, l) in [lo, hi].into_iter().enumerate() {
-                let r0 = gather_pairs(l.texels, half(i0, h));
-                let r1 = gather_pairs(l.texels, half(i1, h));
-                out[h].lane = blend_rows((r0, r1), (half(a, h), half(b, h)), fs);
-            }
-        } else {
-            let n_last =
-                _mm256_set_m128i(_mm_set1_epi32(count(hi, 1)), _mm_set1_epi32(count(lo, 1)));
-            let rows = [
-                (index8(x.lo, y.lo, w, n_last), index8(x.hi, y.lo, w, n_last)),
-                (index8(x.lo, y.hi, w, n_last), index8(x.hi, y.hi, w, n_last)),
-            ];
-            for (h, l) in [lo, hi].into_iter().enumerate() {
-                let row = |(i0, i1): (__m256i, __m256i)| {
-                    interleave(
-                        gather4(l.texels, half(i0, h)),
-                        gather4(l.texels, half(i1, h)),
-                    )
-                };
-                out[h].lane =
-                    blend_rows((row(rows[0]), row(rows[1])), (half(a, h), half(b, h)), fs);
-            }
-        }
-        for (h, i) in idx.iter_mut().enumerate() {
-            *i = TapIndices {
-                x: [half(x.lo, h), half(x.hi, h)],
-                y: [half(y.lo, h), half(y.hi, h)],
-            };
-        }
-        Some((out, idx))
+        let [xl, xh] = linear_axis8(fs, (&lo.s, &hi.s), s)?;
+        let [yl, yh] = linear_axis8(fs, (&lo.t, &hi.t), t)?;
+        let (ql, il) = lo.tap(xl, yl, fs);
+        let (qh, ih) = hi.tap(xh, yh, fs);
+        Some(([ql, qh], [il, ih]))
     }
 }
 
@@ -447,22 +409,16 @@ fn linear_axis(l: &FastSampler, a: &FastAxis, st: Vec4) -> Option<(Wrapped, __m1
     ))
 }
 
-/// The wrapped texel indices of eight lanes (two levels of four) along one axis.
-#[derive(Clone, Copy)]
-struct Wrapped8 {
-    lo: __m256i,
-    hi: __m256i,
-}
-
 /// [`linear_axis`] of two levels at once: lanes `0..4` on axis `axes.0`, `4..8` on
-/// `axes.1`, both at the four coordinates `st`; the same integer steps per lane.
+/// `axes.1`, both at the four coordinates `st`; the same integer steps per lane, the
+/// result split per level.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
 fn linear_axis8(
     l: &FastSampler,
     axes: (&FastAxis, &FastAxis),
     st: Vec4,
-) -> Option<(Wrapped8, __m256i)> {
+) -> Option<[(Wrapped, __m128i); 2]> {
     let st = __m128::from(st);
     // `st · size · unit` per half: the same two f32 products as `linear_axis`.
     let scaled = |a: &FastAxis| __m128::from(Vec4::from(st) * a.size * l.unit);
@@ -486,20 +442,23 @@ fn linear_axis8(
             top,
         )
     };
-    Some((
-        Wrapped8 {
-            lo: wrap(i0),
-            hi: wrap(i1),
-        },
-        alpha,
-    ))
-}
-
-/// [`index`] for eight lanes.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
-fn index8(x: __m256i, y: __m256i, w: __m256i, n_last: __m256i) -> __m256i {
-    _mm256_min_epu32(_mm256_add_epi32(_mm256_mullo_epi32(y, w), x), n_last)
+    let (lo, hi) = (wrap(i0), wrap(i1));
+    let half = |v: __m256i, h: usize| {
+        if h == 0 {
+            _mm256_castsi256_si128(v)
+        } else {
+            _mm256_extracti128_si256::<1>(v)
+        }
+    };
+    Some(core::array::from_fn(|h| {
+        (
+            Wrapped {
+                lo: half(lo, h),
+                hi: half(hi, h),
+            },
+            half(alpha, h),
+        )
+    }))
 }
 
 /// Texel indices `y · w + x`, kept at most `n_last` (they are inside the level by
