@@ -102,6 +102,33 @@ impl Jacobian {
         x.max(y)
     }
 
+    /// `log2(rho)` of `formula`: the isotropic `lambda_base`. For `Length` with finite,
+    /// not all zero derivatives it is `log2` of the larger squared length, halved, in
+    /// `f64` ([`log2_f64`]) and rounded once: no square root, no libm call, and closer to
+    /// `log2` of the exact `rho` than `rho(formula).log2()`, which rounds `rho` to `f32`
+    /// first (up to 8.6e-8 off; this is within 3e-10 plus the final rounding, tested).
+    /// Every other case is `rho(formula).log2()`.
+    #[inline]
+    #[must_use]
+    pub fn lambda(&self, formula: LodFormula) -> f32 {
+        let (a, b, c, d) = (self.ux, self.vx, self.uy, self.vy);
+        if formula == LodFormula::Length
+            && a.is_finite()
+            && b.is_finite()
+            && c.is_finite()
+            && d.is_finite()
+        {
+            let (a, b, c, d) = (f64::from(a), f64::from(b), f64::from(c), f64::from(d));
+            // Squares of `f32` values are exact and normal in `f64` (at least 2^-298):
+            // only an all-zero Jacobian reaches `log2(0)`.
+            let m = (a * a + b * b).max(c * c + d * d);
+            if m > 0.0 {
+                return (0.5 * log2_f64(m)) as f32;
+            }
+        }
+        self.rho(formula).log2()
+    }
+
     /// The footprint ellipse (singular values in `f64`, so a nearly singular Jacobian
     /// keeps an accurate minor axis: `minor = |det| / major`).
     #[must_use]
@@ -122,17 +149,93 @@ impl Jacobian {
         let major2 = 0.5 * (sum + disc);
         let major = major2.sqrt();
         let minor = if major > 0.0 { det / major } else { 0.0 };
-        let theta = 0.5 * (2.0 * q).atan2(p - r);
-        let dir = if theta.is_finite() {
-            Vec2::new(theta.cos() as f32, theta.sin() as f32)
-        } else {
-            Vec2::X
-        };
         Ellipse {
             major: major as f32,
             minor: (minor as f32).min(major as f32),
-            dir,
+            dir: major_dir(p - r, 2.0 * q, disc),
         }
+    }
+}
+
+/// The unit major-axis direction `(cos θ, sin θ)`, `θ = atan2(sin2, cos2) / 2`, of a
+/// footprint with `cos2 = p - r`, `sin2 = 2q` and `disc = hypot(cos2, sin2)`, by the
+/// half-angle formulas instead of `atan2`, `cos` and `sin` (three libm calls per lookup
+/// for Feline and EWA): `cos θ = √((1 + c) / 2)` for `c = cos2 / disc >= 0`, else `|sin
+/// θ| = √((1 - c) / 2)`, the other from `sin 2θ = 2 sin θ cos θ`, so neither is found by
+/// cancellation. Equal to the trigonometric form within 2 ulp of `f32` (tested); `θ`'s
+/// range `(-π/2, π/2]` is kept (`cos θ >= 0`), and `(1, 0)` when the footprint is
+/// circular or not finite.
+#[inline]
+#[must_use]
+fn major_dir(cos2: f64, sin2: f64, disc: f64) -> Vec2 {
+    if !(disc > 0.0 && disc.is_finite()) {
+        return Vec2::X;
+    }
+    let (c, s) = (cos2 / disc, sin2 / disc);
+    let (x, y) = if c >= 0.0 {
+        let x = (0.5 * (1.0 + c)).sqrt();
+        (x, s / (2.0 * x))
+    } else {
+        // `θ` near ±π/2: `atan2` gives `+π/2` for `sin2 = +0` and `-π/2` for `-0`.
+        let y = (0.5 * (1.0 - c)).sqrt().copysign(s);
+        (s / (2.0 * y), y)
+    };
+    Vec2::new(x as f32, y as f32)
+}
+
+/// `log2(x)` of a positive, finite, normal `x`, within 3e-10 (tested), inline and
+/// short in latency (the libm call and `rho`'s square root in front of it were on the
+/// critical path of every isotropic lookup).
+///
+/// `x = 2^k · m` with `m` in `[√½, √2)`, from the bits: offsetting them by `√½`'s puts
+/// the exponent step where `m` crosses `√2`. Then `log2 m = r · q(r)`, `r = m - 1` in
+/// `[-0.293, 0.414]`, `q` a degree-10 polynomial fitted to `log2(1 + r) / r` on that
+/// interval (weighted least squares on Chebyshev nodes; its error there is 1.8e-10,
+/// measured against 40-digit `log2` on 20,001 points). `q` is evaluated by Estrin's
+/// scheme with fused multiply-adds: a chain of five instead of Horner's ten.
+#[inline(always)]
+#[must_use]
+pub(crate) fn log2_f64(x: f64) -> f64 {
+    debug_assert!(x.is_normal() && x > 0.0);
+    const SQRT_HALF_BITS: u64 = 0x3FE6_A09E_667F_3BCD;
+    const C: [f64; 11] = [
+        1.442_695_046_054_079,
+        -0.721_347_503_099_87,
+        0.480_897_307_750_621_23,
+        -0.360_674_908_564_526,
+        0.288_598_353_320_838_1,
+        -0.240_460_312_731_930_66,
+        0.204_713_316_954_929_48,
+        -0.178_783_367_817_338_06,
+        0.173_898_803_993_543_18,
+        -0.170_492_244_474_100_94,
+        0.095_210_587_500_401_01,
+    ];
+    let bits = x.to_bits();
+    let k = (bits.wrapping_sub(SQRT_HALF_BITS) as i64) >> 52;
+    let r = f64::from_bits(bits.wrapping_sub((k << 52) as u64)) - 1.0;
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let p = |i: usize| C[i + 1].mul_add(r, C[i]);
+    let q0 = r2.mul_add(p(2), p(0));
+    let q1 = r2.mul_add(p(6), p(4));
+    let q2 = r2.mul_add(C[10], p(8));
+    let q = r8.mul_add(q2, r4.mul_add(q1, q0));
+    r.mul_add(q, k as f64)
+}
+
+/// `x.log2()` through [`log2_f64`] for positive normal `x` (the value exact in `f64`,
+/// one rounding back: within 1.8e-10 plus half an ulp, so almost always the correctly
+/// rounded `log2`, as libm's); zero, subnormals, negatives, infinities and NaN go to
+/// [`f32::log2`].
+#[inline(always)]
+#[must_use]
+pub(crate) fn log2_f32(x: f32) -> f32 {
+    if x.is_normal() && x > 0.0 {
+        log2_f64(f64::from(x)) as f32
+    } else {
+        x.log2()
     }
 }
 
@@ -211,7 +314,7 @@ pub fn anisotropy(j: &Jacobian, formula: LodFormula, max_aniso: f32) -> Anisotro
         rho_min,
         eta,
         probes: eta.ceil() as u32,
-        lambda_base: (rho_max / eta).log2(),
+        lambda_base: log2_f32(rho_max / eta),
         axis,
     }
 }
@@ -346,6 +449,105 @@ mod tests {
     }
 
     #[test]
+    fn log2_f64_is_within_its_bound() {
+        let mut bits = xorshift64(0x6a09_e667_f3bc_c909);
+        let mut worst = 0f64;
+        for i in 0..1_000_000u64 {
+            // Random bit patterns over every binade a squared `f32` reaches, and
+            // values around the range boundaries (`√2`, powers of two).
+            let x = match i % 3 {
+                0 => f64::from_bits((u64::from(bits()) << 32 | u64::from(bits())) % (1 << 62))
+                    .max(f64::MIN_POSITIVE),
+                1 => {
+                    std::f64::consts::SQRT_2
+                        * 2f64.powi((i % 200) as i32 - 100)
+                        * (1.0 + (f64::from(bits()) - 2e9) * 1e-19)
+                }
+                _ => 2f64.powi((i % 600) as i32 - 300) * (1.0 + f64::from(bits()) * 1e-18),
+            };
+            if !x.is_normal() {
+                continue;
+            }
+            let err = (log2_f64(x) - x.log2()).abs();
+            worst = worst.max(err);
+        }
+        assert!(worst < 3e-10, "worst {worst:e}");
+        // Exact at powers of two (`t = 0`).
+        for k in -1000..1000 {
+            assert_eq!(log2_f64(2f64.powi(k)), f64::from(k));
+        }
+    }
+
+    #[test]
+    fn log2_f32_matches_libm_within_an_ulp() {
+        let mut bits = xorshift64(0xbb67_ae85_84ca_a73b);
+        let (mut same, mut n) = (0u32, 0u32);
+        for _ in 0..1_000_000 {
+            let x = f32::from_bits(bits() & 0x7fff_ffff);
+            let (got, want) = (log2_f32(x), x.log2());
+            if !x.is_normal() {
+                assert!(got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan()));
+                continue;
+            }
+            let ulp = f32::from_bits(want.abs().to_bits() + 1) - want.abs();
+            assert!((got - want).abs() <= ulp, "{x:e}: {got} vs {want}");
+            n += 1;
+            same += u32::from(got == want);
+        }
+        assert!(f64::from(same) > 0.999 * f64::from(n), "{same} of {n}");
+        assert_eq!(log2_f32(-1.0).to_bits(), (-1f32).log2().to_bits());
+    }
+
+    #[test]
+    fn lambda_is_log2_of_rho_rounded_once() {
+        let mut bits = xorshift64(0x510e_527f_ade6_82d1);
+        let (mut same, mut n) = (0u32, 0u32);
+        for i in 0..400_000 {
+            let v = |b: u32| {
+                if i % 2 == 0 {
+                    f32::from_bits(b)
+                } else {
+                    (b as f32 / u32::MAX as f32 - 0.5) * 2048.0
+                }
+            };
+            let j = jac(v(bits()), v(bits()), v(bits()), v(bits()));
+            let got = j.lambda(LodFormula::Length);
+            let old = j.rho(LodFormula::Length).log2();
+            let (a, b, c, d) = (
+                f64::from(j.ux),
+                f64::from(j.vx),
+                f64::from(j.uy),
+                f64::from(j.vy),
+            );
+            let m = (a * a + b * b).max(c * c + d * d);
+            let finite = [j.ux, j.vx, j.uy, j.vy].iter().all(|v| v.is_finite());
+            if !finite || m == 0.0 {
+                // Infinite, NaN and all-zero Jacobians take `rho().log2()` itself.
+                assert!(got.to_bits() == old.to_bits() || (got.is_nan() && old.is_nan()));
+                continue;
+            }
+            let exact = 0.5 * m.log2();
+            // Rounded once: within half an ulp of the exact value plus the 3e-10 of
+            // `log2_f64`.
+            let ulp = f64::from(f32::from_bits(got.abs().to_bits() + 1) - got.abs());
+            assert!(
+                (f64::from(got) - exact).abs() <= 0.5 * ulp + 3e-10,
+                "{j:?}: {got} vs {exact}"
+            );
+            // And the old path's double rounding stays within 8.6e-8 + its ulp while
+            // `rho` is a normal `f32` (a subnormal or infinite `rho` loses more; this
+            // path does not round `rho`).
+            if j.rho(LodFormula::Length).is_normal() {
+                assert!((f64::from(old) - exact).abs() <= 8.6e-8 + ulp, "{j:?}");
+            }
+            n += 1;
+            same += u32::from(got == old);
+        }
+        // Mostly the very same `f32`.
+        assert!(f64::from(same) > 0.9 * f64::from(n), "{same} of {n}");
+    }
+
+    #[test]
     fn hypot_matches_libm() {
         let mut bits = xorshift64(0x2545_f491_4f6c_dd1d);
         let check = |x: f32, y: f32| {
@@ -406,6 +608,68 @@ mod tests {
                 assert!((l2 - l1 - 1.0).abs() < 1e-6, "{formula:?} {j:?}");
             }
         }
+    }
+
+    #[test]
+    fn major_dir_is_the_trigonometric_half_angle() {
+        let mut bits = xorshift64(0x3c6e_f372_fe94_f82b);
+        let mut worst = 0u32;
+        for i in 0..400_000 {
+            let v = |b: u32| {
+                if i % 4 == 0 {
+                    f32::from_bits(b)
+                } else {
+                    (b as f32 / u32::MAX as f32 - 0.5) * 64.0
+                }
+            };
+            let mut j = jac(v(bits()), v(bits()), v(bits()), v(bits()));
+            if i % 8 == 1 {
+                // Nearly circular and nearly degenerate footprints.
+                j.vy = j.ux;
+                j.uy = -j.vx * (1.0 + 1e-6 * v(bits()));
+            }
+            let (a, b, c, d) = (
+                f64::from(j.ux),
+                f64::from(j.uy),
+                f64::from(j.vx),
+                f64::from(j.vy),
+            );
+            let (p, r, q) = (a * a + b * b, c * c + d * d, a * c + b * d);
+            let theta = 0.5 * (2.0 * q).atan2(p - r);
+            let want = if theta.is_finite() {
+                Vec2::new(theta.cos() as f32, theta.sin() as f32)
+            } else {
+                Vec2::X
+            };
+            let got = j.ellipse().dir;
+            let disc = ((p - r) * (p - r) + 4.0 * q * q).sqrt();
+            if !(disc > 0.0 && disc.is_finite()) {
+                assert_eq!(got, Vec2::X, "{j:?}");
+                continue;
+            }
+            let ulps = |g: f32, w: f32| {
+                let k = |x: f32| {
+                    let b = x.to_bits() as i32;
+                    if b < 0 {
+                        i32::MIN - b
+                    } else {
+                        b
+                    }
+                };
+                (k(g) - k(w)).unsigned_abs()
+            };
+            // Components within 2 ulp, or within 1e-7 absolute near zero.
+            for (g, w) in [(got.x, want.x), (got.y, want.y)] {
+                if (g - w).abs() > 1e-7 {
+                    let u = ulps(g, w);
+                    assert!(u <= 2, "{j:?}: {got} vs {want}");
+                    worst = worst.max(u);
+                }
+            }
+            assert!((got.length() - 1.0).abs() < 1e-6);
+            assert!(got.x >= 0.0);
+        }
+        assert!(worst <= 2);
     }
 
     #[test]

@@ -208,7 +208,7 @@ pub fn quad_footprint(tex: &Texture, sampler: &Sampler, q: &QuadCoords) -> Footp
     let max_aniso = sampler.effective_max_anisotropy();
     let (lambda_base, probes) = match sampler.pipeline() {
         Pipeline::Nearest | Pipeline::Bilinear | Pipeline::Mipmapped => {
-            (j.rho(sampler.lod_formula).log2(), 1)
+            (j.lambda(sampler.lod_formula), 1)
         }
         Pipeline::Aniso => {
             let a = anisotropy(&j, sampler.lod_formula, max_aniso);

@@ -190,7 +190,7 @@ pub fn ewa_plan(j: &Jacobian, max_aniso: f32) -> EwaPlan {
         } else {
             [0.0; 3]
         },
-        lambda_base: (b as f32).log2(),
+        lambda_base: crate::lod::log2_f32(b as f32),
     }
 }
 

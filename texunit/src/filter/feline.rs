@@ -75,7 +75,7 @@ fn plan_of(e: &Ellipse, max_aniso: f32) -> FelinePlan {
         probes: n,
         minor: b,
         major: a,
-        lambda_base: b.log2(),
+        lambda_base: crate::lod::log2_f32(b),
         spacing,
     }
 }

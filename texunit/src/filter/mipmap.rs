@@ -160,7 +160,7 @@ pub(crate) fn levels_for(tex: &Texture, sampler: &Sampler, lambda_base: f32) -> 
 #[inline]
 pub(crate) fn isotropic_lambda_base(sampler: &Sampler, fp: &Footprint) -> f32 {
     match fp {
-        Footprint::Jacobian(j) => j.rho(sampler.lod_formula).log2(),
+        Footprint::Jacobian(j) => j.lambda(sampler.lod_formula),
         Footprint::Lod(l) => *l,
     }
 }
