@@ -9,9 +9,9 @@ use rasterizer::{ClipVertex, CullMode, Draw, FrameStats, PlaneArithmetic, Render
 use scenes::Scene;
 use texunit::cache::{mip_chain, AddressSpace, CacheConfig, CacheStats, Layout, TexelMemory};
 use texunit::{
-    AnisoKernel, AnisoMethod, BilinearKernel, EwaKernel, FelineKernel, FetchCounters, LodFormula,
-    MipFilter, MipmapKernel, NearestKernel, NoCounters, Pipeline, QuadKernel, Sampler, Texture,
-    Wrap,
+    AnisoKernel, AnisoMethod, BilinearKernel, BoundSampler, EwaKernel, FelineKernel, FetchCounters,
+    LodFormula, MipFilter, MipmapKernel, NearestKernel, NoCounters, Pipeline, QuadKernel, Sampler,
+    Texture, Wrap,
 };
 
 use crate::shade::{CacheLocal, HeatKind, HeatLocal, Local, ShaderCtx, TexShader};
@@ -348,8 +348,7 @@ fn run<K: QuadKernel, C: Local>(
         .iter()
         .map(|m| {
             TexShader::new(ShaderCtx {
-                texture: &job.textures[m.material],
-                sampler: job.samplers[m.material],
+                bound: BoundSampler::new(&job.textures[m.material], &job.samplers[m.material]),
                 memory: &job.memories[m.material],
                 cache: opts.cache.unwrap_or_default(),
                 heat: opts.heatmap,

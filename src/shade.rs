@@ -18,7 +18,7 @@ use glam::Vec4;
 use rasterizer::{Quad, QuadShader};
 use texunit::cache::{CacheConfig, CacheStats, TexelCache, TexelMemory};
 use texunit::{
-    quad_footprint, Counters, FetchCounters, NoCounters, QuadCoords, QuadKernel, Sampler, Texture,
+    quad_footprint, BoundSampler, Counters, FetchCounters, NoCounters, QuadCoords, QuadKernel,
 };
 
 /// What a heatmap shows per pixel.
@@ -51,10 +51,8 @@ impl HeatKind {
 /// Everything a draw's shader reads.
 #[derive(Debug)]
 pub struct ShaderCtx<'a> {
-    /// The material's texture.
-    pub texture: &'a Texture,
-    /// The material's sampler.
-    pub sampler: Sampler,
+    /// The material's texture and sampler, bound once for the draw.
+    pub bound: BoundSampler<'a>,
     /// Where the texture's texels live (for the cache model).
     pub memory: &'a TexelMemory,
     /// The cache model's geometry.
@@ -96,7 +94,7 @@ fn encode_srgb(c: Vec4) -> Vec4 {
 /// Samples the quad's live lanes with pipeline `K`, counting into `c`.
 #[inline]
 fn sample<K: QuadKernel, C: Counters>(ctx: &ShaderCtx<'_>, quad: &Quad<2>, c: &mut C) -> [Vec4; 4] {
-    texunit::sample_quad_with::<K, C>(ctx.texture, &ctx.sampler, &coords(quad), quad.mask, c)
+    ctx.bound.sample_quad::<K, C>(&coords(quad), quad.mask, c)
 }
 
 #[inline]
@@ -252,7 +250,7 @@ pub struct HeatLocal {
 impl Local for HeatLocal {
     fn shade<K: QuadKernel>(&mut self, ctx: &ShaderCtx<'_>, quad: &Quad<2>) -> [Vec4; 4] {
         let q = coords(quad);
-        let info = quad_footprint(ctx.texture, &ctx.sampler, &q);
+        let info = quad_footprint(ctx.bound.texture(), ctx.bound.sampler(), &q);
         let mut out = [Vec4::ZERO; 4];
         for (lane, o) in out.iter_mut().enumerate() {
             let bit = 1u8 << lane;

@@ -22,9 +22,9 @@ fn cpu_ns() -> Option<u64> {
 use texunit::filter::{
     AnisoKernel, BilinearKernel, EwaKernel, FelineKernel, MipmapKernel, NearestKernel, QuadKernel,
 };
-use texunit::quad::{sample_quad_with, QuadCoords, ALL_LANES};
+use texunit::quad::{QuadCoords, ALL_LANES};
 use texunit::sampler::{AnisoMethod, Sampler, Wrap};
-use texunit::{FetchCounters, NoCounters, Texture};
+use texunit::{BoundSampler, FetchCounters, NoCounters, Texture};
 
 const W: u32 = 1920;
 const H: u32 = 1080;
@@ -59,10 +59,14 @@ fn quads() -> Vec<QuadCoords> {
 }
 
 /// One pass over `quads` with kernel `K`; returns a checksum so the work is kept.
+/// Never inlined: callgrind counts its instructions by name (`--toggle-collect`).
+#[inline(never)]
 fn pass<K: QuadKernel>(tex: &Texture, smp: &Sampler, quads: &[QuadCoords]) -> f32 {
     let mut acc = 0.0;
+    // Bound once per pass, as a renderer binds once per draw.
+    let bs = BoundSampler::new(tex, smp);
     for q in quads {
-        let c = sample_quad_with::<K, _>(tex, smp, q, ALL_LANES, &mut NoCounters);
+        let c = bs.sample_quad::<K, _>(q, ALL_LANES, &mut NoCounters);
         acc += c[0].x + c[3].y;
     }
     acc
@@ -76,8 +80,9 @@ fn time<K: QuadKernel>(
     runs: usize,
 ) {
     let mut counters = FetchCounters::default();
+    let bs = BoundSampler::new(tex, smp);
     for q in quads {
-        sample_quad_with::<K, _>(tex, smp, q, ALL_LANES, &mut counters);
+        bs.sample_quad::<K, _>(q, ALL_LANES, &mut counters);
     }
     // The kernel's CPU-time clock ticks in milliseconds: each timed run repeats the
     // pass until it lasts about 250 ms.

@@ -11,6 +11,7 @@
 
 use glam::Vec4;
 
+use crate::bound::BoundSampler;
 use crate::counters::Counters;
 use crate::lod::Jacobian;
 use crate::sampler::{Filter, Pipeline, Sampler, Wrap};
@@ -87,11 +88,11 @@ pub trait QuadKernel: Copy + Send + Sync + 'static {
     /// The pipeline this kernel implements.
     const PIPELINE: Pipeline;
 
-    /// Samples lanes `mask` at normalized `(s, t)`; dead lanes return zero. Counts
-    /// probes, taps and texel fetches (the caller counts lookups).
+    /// Samples lanes `mask` at normalized `(s, t)` with the draw's bound sampler `b`;
+    /// dead lanes return zero. Counts probes, taps and texel fetches (the caller counts
+    /// lookups).
     fn sample4<C: Counters>(
-        tex: &Texture,
-        sampler: &Sampler,
+        b: &BoundSampler<'_>,
         s: Vec4,
         t: Vec4,
         fp: &Footprint,
@@ -109,8 +110,7 @@ impl<K: Kernel> QuadKernel for K {
 
     #[inline]
     fn sample4<C: Counters>(
-        tex: &Texture,
-        sampler: &Sampler,
+        b: &BoundSampler<'_>,
         s: Vec4,
         t: Vec4,
         _fp: &Footprint,
@@ -120,6 +120,6 @@ impl<K: Kernel> QuadKernel for K {
         let live = u64::from(mask.count_ones());
         c.probes(live);
         c.taps(live);
-        <K as Kernel>::sample4(tex, sampler, s.into(), t.into(), mask, c)
+        <K as Kernel>::sample4(b.texture(), b.sampler(), s.into(), t.into(), mask, c)
     }
 }

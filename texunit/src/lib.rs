@@ -43,6 +43,7 @@
 //! ```
 
 pub mod address;
+pub mod bound;
 pub mod cache;
 pub mod counters;
 pub mod filter;
@@ -58,6 +59,7 @@ pub mod texture;
 pub mod unorm;
 pub mod verify;
 
+pub use bound::BoundSampler;
 pub use counters::{Counters, FetchCounters, NoCounters};
 pub use filter::{
     AnisoKernel, BilinearKernel, EwaKernel, FelineKernel, Footprint, Kernel, MipmapKernel,

@@ -3,6 +3,7 @@
 
 use glam::Vec4;
 
+use crate::bound::BoundSampler;
 use crate::counters::Counters;
 use crate::filter::{
     AnisoKernel, BilinearKernel, EwaKernel, FelineKernel, Footprint, MipmapKernel, NearestKernel,
@@ -61,7 +62,9 @@ impl QuadCoords {
 /// Bit `i` of `mask` marks lane `i` live (bits above 3 are ignored); dead lanes
 /// return [`Vec4::ZERO`] but their coordinates still feed the derivatives. The caller
 /// picks `K` once per draw from [`Sampler::pipeline`]; [`sample_quad`] does that
-/// per call. Counts one lookup per live lane.
+/// per call. Counts one lookup per live lane. Binds the sampler on every call: a
+/// renderer binds once per draw ([`BoundSampler::new`]) and calls
+/// [`BoundSampler::sample_quad`], which gives the same results.
 #[inline]
 pub fn sample_quad_with<K: QuadKernel, C: Counters>(
     tex: &Texture,
@@ -70,22 +73,7 @@ pub fn sample_quad_with<K: QuadKernel, C: Counters>(
     mask: u8,
     counters: &mut C,
 ) -> [Vec4; 4] {
-    let mask = mask & ALL_LANES;
-    counters.lookups(u64::from(mask.count_ones()));
-    let fp = match K::PIPELINE {
-        // The level-0 pipelines never look at the footprint.
-        Pipeline::Nearest | Pipeline::Bilinear => Footprint::Lod(0.0),
-        _ => Footprint::Jacobian(quad_jacobian(tex, sampler, q)),
-    };
-    K::sample4(
-        tex,
-        sampler,
-        Vec4::from(q.s),
-        Vec4::from(q.t),
-        &fp,
-        mask,
-        counters,
-    )
+    BoundSampler::new(tex, sampler).sample_quad::<K, C>(q, mask, counters)
 }
 
 /// The coarse Jacobian of `q` in base-level texels (what the LOD is computed from).
@@ -155,11 +143,10 @@ pub fn sample_grad<C: Counters>(
     ddy: [f32; 2],
     counters: &mut C,
 ) -> Vec4 {
-    let base = tex.level(sampler.base_level);
-    let j = Jacobian::from_gradients(ddx, ddy, base.axis_s().size_f32(), base.axis_t().size_f32());
+    let bs = BoundSampler::new(tex, sampler);
     counters.lookups(1);
-    let fp = Footprint::Jacobian(j);
-    dispatch!(sampler.pipeline(), K => K::sample4(tex, sampler, Vec4::splat(s), Vec4::splat(t), &fp, 1, counters)[0])
+    let fp = Footprint::Jacobian(bs.gradient_jacobian(ddx, ddy));
+    dispatch!(sampler.pipeline(), K => K::sample4(&bs, Vec4::splat(s), Vec4::splat(t), &fp, 1, counters)[0])
 }
 
 /// One lookup at `(s, t)` with an explicit LOD (`lambda_base`; the sampler's bias and
@@ -176,7 +163,8 @@ pub fn sample_lod<C: Counters>(
 ) -> Vec4 {
     counters.lookups(1);
     let fp = Footprint::Lod(lod);
-    dispatch!(sampler.pipeline(), K => K::sample4(tex, sampler, Vec4::splat(s), Vec4::splat(t), &fp, 1, counters)[0])
+    let bs = BoundSampler::new(tex, sampler);
+    dispatch!(sampler.pipeline(), K => K::sample4(&bs, Vec4::splat(s), Vec4::splat(t), &fp, 1, counters)[0])
 }
 
 /// What the texture unit decides for one quad's footprint (for heatmaps and studies).

@@ -6,6 +6,7 @@
 
 use glam::{Vec2, Vec4};
 
+use crate::bound::BoundSampler;
 use crate::counters::Counters;
 use crate::filter::mipmap::{levels_for, LevelTaps, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
@@ -28,22 +29,22 @@ impl QuadKernel for AnisoKernel {
     const PIPELINE: Pipeline = Pipeline::Aniso;
 
     fn sample4<C: Counters>(
-        tex: &Texture,
-        sampler: &Sampler,
+        bs: &BoundSampler<'_>,
         s: Vec4,
         t: Vec4,
         fp: &Footprint,
         mask: u8,
         c: &mut C,
     ) -> [Vec4; 4] {
+        let (tex, sampler) = (bs.texture(), bs.sampler());
         let Footprint::Jacobian(j) = fp else {
-            return MipmapKernel::sample4(tex, sampler, s, t, fp, mask, c);
+            return MipmapKernel::sample4(bs, s, t, fp, mask, c);
         };
         let a = anisotropy(j, sampler.lod_formula, sampler.effective_max_anisotropy());
         let choice = levels_for(tex, sampler, a.lambda_base);
         let n = a.probes;
         c.probes(u64::from(mask.count_ones()) * u64::from(n));
-        let levels = LevelTaps::new(tex, sampler, choice);
+        let levels = LevelTaps::new(bs, choice);
         if n == 1 {
             return levels.sample4(sampler, s, t, mask, c);
         }

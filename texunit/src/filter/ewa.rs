@@ -51,6 +51,7 @@ use std::sync::OnceLock;
 use glam::Vec4;
 
 use crate::address::{Axis, BORDER};
+use crate::bound::BoundSampler;
 use crate::counters::Counters;
 use crate::filter::mipmap::{levels_for, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
@@ -745,15 +746,14 @@ impl QuadKernel for EwaKernel {
     const PIPELINE: Pipeline = Pipeline::Ewa;
 
     fn sample4<C: Counters>(
-        tex: &Texture,
-        sampler: &Sampler,
+        bs: &BoundSampler<'_>,
         s: Vec4,
         t: Vec4,
         fp: &Footprint,
         mask: u8,
         c: &mut C,
     ) -> [Vec4; 4] {
-        sample4_with::<SIMD, SIMD, C>(tex, sampler, s, t, fp, mask, c)
+        sample4_with::<SIMD, SIMD, C>(bs, s, t, fp, mask, c)
     }
 }
 
@@ -761,16 +761,16 @@ impl QuadKernel for EwaKernel {
 /// the build has it), else the portable one; `VDIR`: see [`ewa_level4`].
 #[inline(always)]
 fn sample4_with<const SIMD: bool, const VDIR: bool, C: Counters>(
-    tex: &Texture,
-    sampler: &Sampler,
+    bs: &BoundSampler<'_>,
     s: Vec4,
     t: Vec4,
     fp: &Footprint,
     mask: u8,
     c: &mut C,
 ) -> [Vec4; 4] {
+    let (tex, sampler) = (bs.texture(), bs.sampler());
     let Footprint::Jacobian(j) = fp else {
-        return MipmapKernel::sample4(tex, sampler, s, t, fp, mask, c);
+        return MipmapKernel::sample4(bs, s, t, fp, mask, c);
     };
     c.probes(u64::from(mask.count_ones()));
     let plan = ewa_plan(j, sampler.effective_max_anisotropy());
@@ -945,8 +945,14 @@ mod tests {
             smp.border = BorderColor::Custom([0.25, 0.5, 0.75, 1.0]);
             let (j, s, t) = random_footprint(&mut rng, tex);
             let mut cnt = FetchCounters::default();
-            let fast =
-                EwaKernel::sample4(tex, &smp, s, t, &Footprint::Jacobian(j), 0b1111, &mut cnt);
+            let fast = EwaKernel::sample4(
+                &BoundSampler::new(tex, &smp),
+                s,
+                t,
+                &Footprint::Jacobian(j),
+                0b1111,
+                &mut cnt,
+            );
             let (want, n) = reference_sample4(tex, &smp, s, t, &j, 0b1111);
             fast_n += cnt.texel_fetches + cnt.border_texels;
             ref_n += n;
@@ -1040,9 +1046,30 @@ mod tests {
             let fp = Footprint::Jacobian(*j);
             let (mut c1, mut c2) = (FetchCounters::default(), FetchCounters::default());
             let mut c3 = FetchCounters::default();
-            let a = sample4_with::<true, false, _>(tex, smp, s, t, &fp, 0b1111, &mut c1);
-            let b = sample4_with::<false, false, _>(tex, smp, s, t, &fp, 0b1111, &mut c2);
-            let v = sample4_with::<true, true, _>(tex, smp, s, t, &fp, 0b1111, &mut c3);
+            let a = sample4_with::<true, false, _>(
+                &BoundSampler::new(tex, smp),
+                s,
+                t,
+                &fp,
+                0b1111,
+                &mut c1,
+            );
+            let b = sample4_with::<false, false, _>(
+                &BoundSampler::new(tex, smp),
+                s,
+                t,
+                &fp,
+                0b1111,
+                &mut c2,
+            );
+            let v = sample4_with::<true, true, _>(
+                &BoundSampler::new(tex, smp),
+                s,
+                t,
+                &fp,
+                0b1111,
+                &mut c3,
+            );
             assert_eq!(c1, c2);
             simd_n += c3.texel_fetches;
             port_n += c2.texel_fetches;
@@ -1086,8 +1113,22 @@ mod tests {
             k += 1;
             let tex = &flat[k as usize % 2];
             let fp = Footprint::Jacobian(*j);
-            let a = sample4_with::<true, true, _>(tex, smp, s, t, &fp, 0b1111, &mut NoCounters);
-            let b = sample4_with::<false, false, _>(tex, smp, s, t, &fp, 0b1111, &mut NoCounters);
+            let a = sample4_with::<true, true, _>(
+                &BoundSampler::new(tex, smp),
+                s,
+                t,
+                &fp,
+                0b1111,
+                &mut NoCounters,
+            );
+            let b = sample4_with::<false, false, _>(
+                &BoundSampler::new(tex, smp),
+                s,
+                t,
+                &fp,
+                0b1111,
+                &mut NoCounters,
+            );
             assert_eq!(a, [want; 4]);
             assert_eq!(b, [want; 4]);
         });

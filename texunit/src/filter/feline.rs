@@ -16,13 +16,13 @@
 
 use glam::Vec4;
 
+use crate::bound::BoundSampler;
 use crate::counters::Counters;
 use crate::filter::aniso::to_normalized;
 use crate::filter::mipmap::{levels_for, LevelTaps, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
 use crate::lod::{Ellipse, Jacobian};
-use crate::sampler::{Pipeline, Sampler};
-use crate::texture::Texture;
+use crate::sampler::Pipeline;
 
 /// The Feline kernel ([`Pipeline::Feline`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -84,16 +84,16 @@ impl QuadKernel for FelineKernel {
     const PIPELINE: Pipeline = Pipeline::Feline;
 
     fn sample4<C: Counters>(
-        tex: &Texture,
-        sampler: &Sampler,
+        bs: &BoundSampler<'_>,
         s: Vec4,
         t: Vec4,
         fp: &Footprint,
         mask: u8,
         c: &mut C,
     ) -> [Vec4; 4] {
+        let (tex, sampler) = (bs.texture(), bs.sampler());
         let Footprint::Jacobian(j) = fp else {
-            return MipmapKernel::sample4(tex, sampler, s, t, fp, mask, c);
+            return MipmapKernel::sample4(bs, s, t, fp, mask, c);
         };
         let e = j.ellipse();
         let plan = plan_of(
@@ -103,7 +103,7 @@ impl QuadKernel for FelineKernel {
         let choice = levels_for(tex, sampler, plan.lambda_base);
         let n = plan.probes;
         c.probes(u64::from(mask.count_ones()) * u64::from(n));
-        let levels = LevelTaps::new(tex, sampler, choice);
+        let levels = LevelTaps::new(bs, choice);
         if n == 1 {
             return levels.sample4(sampler, s, t, mask, c);
         }

@@ -4,6 +4,7 @@
 
 use glam::{DVec4, Vec2, Vec4};
 
+use crate::bound::BoundSampler;
 use crate::counters::Counters;
 use crate::filter::texel4::{
     linear4_quad, linear4x2_quad, nearest4_quad, LevelView, Quad4, TapParams,
@@ -18,36 +19,38 @@ use crate::texture::Texture;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct MipmapKernel;
 
-/// The level(s) of one [`LevelChoice`] prepared once per quad: every probe of the quad
-/// (all at the same level pair) reuses the level views, the filter and the blend
-/// weight.
+/// The level(s) of one [`LevelChoice`] for one quad: the bound sampler's tap constants
+/// and copies of its level views (made once per draw, see [`BoundSampler`]; copied,
+/// not referenced, so the probe loops keep them in registers: holding references
+/// measured 2.7 % more instructions for aniso and Feline, 2.4 % fewer for trilinear),
+/// shared by every probe of the quad, with the filter and the blend weight.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct LevelTaps<'a> {
+pub(crate) struct LevelTaps<'b, 'a> {
     filter: Filter,
-    params: TapParams,
+    params: &'b TapParams,
     lo: LevelView<'a>,
     /// The second level and the weight `weight / 2^bits` of it, when two blend.
     hi: Option<(LevelView<'a>, f32)>,
 }
 
-impl<'a> LevelTaps<'a> {
+impl<'b, 'a> LevelTaps<'b, 'a> {
     /// The mag filter when magnified, else the min filter, on the level(s) of `choice`.
     #[inline(always)]
-    pub(crate) fn new(tex: &'a Texture, sampler: &Sampler, choice: LevelChoice) -> Self {
+    pub(crate) fn new(bs: &'b BoundSampler<'a>, choice: LevelChoice) -> Self {
+        let sampler = bs.sampler();
         let filter = if choice.magnified {
             sampler.mag_filter
         } else {
             sampler.min_filter
         };
-        let params = TapParams::new(sampler);
         let hi = choice.blends().then(|| {
             let w = choice.weight as f32 / (1u32 << choice.bits) as f32;
-            (LevelView::new(tex, choice.hi, &params), w)
+            (*bs.view(choice.hi), w)
         });
         Self {
             filter,
-            lo: LevelView::new(tex, choice.lo, &params),
-            params,
+            params: bs.params(),
+            lo: *bs.view(choice.lo),
             hi,
         }
     }
@@ -63,8 +66,8 @@ impl<'a> LevelTaps<'a> {
     ) -> Quad4 {
         c.taps(u64::from(lanes.2.count_ones()));
         match self.filter {
-            Filter::Nearest => nearest4_quad(v, &self.params, sampler, lanes, c),
-            Filter::Linear => linear4_quad(v, &self.params, sampler, lanes, c),
+            Filter::Nearest => nearest4_quad(v, self.params, sampler, lanes, c),
+            Filter::Linear => linear4_quad(v, self.params, sampler, lanes, c),
         }
     }
 
@@ -99,7 +102,7 @@ impl<'a> LevelTaps<'a> {
             return self.tap(&self.lo, sampler, (s, t, mask), c);
         };
         let [a, b] = match self.filter {
-            Filter::Linear => linear4x2_quad(&self.lo, hi, &self.params, sampler, (s, t, mask), c),
+            Filter::Linear => linear4x2_quad(&self.lo, hi, self.params, sampler, (s, t, mask), c),
             Filter::Nearest => [
                 self.tap(&self.lo, sampler, (s, t, mask), c),
                 self.tap(hi, sampler, (s, t, mask), c),
@@ -170,16 +173,16 @@ impl QuadKernel for MipmapKernel {
 
     #[inline]
     fn sample4<C: Counters>(
-        tex: &Texture,
-        sampler: &Sampler,
+        bs: &BoundSampler<'_>,
         s: Vec4,
         t: Vec4,
         fp: &Footprint,
         mask: u8,
         c: &mut C,
     ) -> [Vec4; 4] {
+        let (tex, sampler) = (bs.texture(), bs.sampler());
         c.probes(u64::from(mask.count_ones()));
         let choice = levels_for(tex, sampler, isotropic_lambda_base(sampler, fp));
-        LevelTaps::new(tex, sampler, choice).sample4(sampler, s, t, mask, c)
+        LevelTaps::new(bs, choice).sample4(sampler, s, t, mask, c)
     }
 }
