@@ -80,6 +80,48 @@ fn plan_of(e: &Ellipse, max_aniso: f32) -> FelinePlan {
     }
 }
 
+/// Step 5's weights `w_k = exp(-2 d_k² / a²)` of `plan`'s probes into `w` (one per
+/// probe), returning their sum in probe order.
+///
+/// With `β = 2 spacing² / a²` and `j = k - (N - 1)/2` (integers for odd `N`,
+/// half-integers for even), `w_k = exp(-β j²)`: from the middle outwards each weight is
+/// the previous one times `exp(-β (2|j| - 1))`, and each such ratio the previous times
+/// `exp(-2β)`. All of them are powers of `e4 = exp(-β / 4)`, so one exponential serves
+/// the quad instead of one per probe pair (they were 6 % of a Feline lookup's
+/// instructions). `w_k` carries `e4`'s rounding to the power `4 j²` plus one rounding
+/// per product: within `(4 j² + 2|j| + 4) ε` relative of its own exponential (tested),
+/// 1e-14 at `N = 7`, 9e-13 at `N = 64`, against the `6e-8` of the `f32` result. The
+/// weights lie in `[e^-2, 1]`, since `|d_k| <= a`.
+fn gaussian_weights(plan: &FelinePlan, w: &mut [f64]) -> f64 {
+    let n = w.len();
+    let inv_a2 = 1.0 / f64::from(plan.major * plan.major);
+    let sp = f64::from(plan.spacing);
+    let e4 = (-0.5 * sp * sp * inv_a2).exp();
+    let e1 = (e4 * e4) * (e4 * e4);
+    let step = e1 * e1;
+    // `n` odd: the middle probe weighs 1, the first ratio is `exp(-β)`; even: the two
+    // middle probes weigh `exp(-β / 4)`, the first ratio is `exp(-2β)`.
+    let (mut wj, mut ratio, first) = if n % 2 == 1 {
+        (1.0, e1, n / 2)
+    } else {
+        (e4, step, n / 2)
+    };
+    if n % 2 == 1 {
+        w[first] = 1.0;
+    } else {
+        w[first] = e4;
+        w[first - 1] = e4;
+    }
+    let lo_start = if n % 2 == 1 { first } else { first - 1 };
+    for i in 1..=(n - 1) / 2 {
+        wj *= ratio;
+        ratio *= step;
+        w[first + i] = wj;
+        w[lo_start - i] = wj;
+    }
+    w.iter().sum()
+}
+
 impl QuadKernel for FelineKernel {
     const PIPELINE: Pipeline = Pipeline::Feline;
 
@@ -109,21 +151,8 @@ impl QuadKernel for FelineKernel {
         }
         let dir = to_normalized(tex, sampler, e.dir);
         let mut weights = [0.0f64; MAX_PROBES];
-        let mut total = 0.0;
-        let inv_a2 = 1.0 / f64::from(plan.major * plan.major);
-        // Symmetric: k - (n - 1) / 2 is an exact half-integer in f32, so probe
-        // n - 1 - k has exactly -d and the same weight; one exp per pair. The total is
-        // still summed in probe order.
         let n_us = n as usize;
-        for k in 0..n_us {
-            weights[k] = if k >= n_us.div_ceil(2) {
-                weights[n_us - 1 - k]
-            } else {
-                let d = f64::from(k as f32 - (n - 1) as f32 * 0.5) * f64::from(plan.spacing);
-                (-2.0 * d * d * inv_a2).exp()
-            };
-            total += weights[k];
-        }
+        let total = gaussian_weights(&plan, &mut weights[..n_us]);
         // Accumulated in f64: for a constant the quotient rounds back to it exactly.
         let probes = weights
             .iter()
@@ -137,6 +166,54 @@ impl QuadKernel for FelineKernel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn gaussian_weights_match_the_exponentials() {
+        let mut seed = 0x9e37_79b9_u32;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            f64::from(seed) / f64::from(u32::MAX)
+        };
+        for n in 1..=MAX_PROBES {
+            for _ in 0..50 {
+                let major = (1.0 + 64.0 * next()) as f32;
+                let minor = (f64::from(major) * (0.02 + 0.98 * next())).max(1.0) as f32;
+                let spacing = if n > 1 {
+                    2.0 * (major - minor) / (n - 1) as f32
+                } else {
+                    0.0
+                };
+                let plan = FelinePlan {
+                    probes: n as u32,
+                    minor,
+                    major,
+                    lambda_base: 0.0,
+                    spacing,
+                };
+                let mut w = [0.0f64; MAX_PROBES];
+                let total = gaussian_weights(&plan, &mut w[..n]);
+                let inv_a2 = 1.0 / f64::from(major * major);
+                let mut sum = 0.0;
+                for (k, &wk) in w[..n].iter().enumerate() {
+                    let d = f64::from(k as f32 - (n - 1) as f32 * 0.5) * f64::from(spacing);
+                    let want = (-2.0 * d * d * inv_a2).exp();
+                    // `e4`'s rounding raised to the power `4 j²`, plus a rounding per
+                    // product.
+                    let j = (k as f64 - (n - 1) as f64 * 0.5).abs();
+                    let bound = (4.0 * j * j + 2.0 * j + 4.0) * f64::EPSILON;
+                    assert!(
+                        (wk - want).abs() <= bound * want,
+                        "n {n} k {k}: {wk} vs {want}"
+                    );
+                    assert!(wk == w[n - 1 - k], "symmetric");
+                    sum += wk;
+                }
+                assert_eq!(total, sum, "summed in probe order");
+            }
+        }
+    }
 
     #[test]
     fn plan_closed_forms() {
