@@ -370,7 +370,21 @@ pub(crate) fn linear4_quad<C: Counters>(
         count_taps(c, v.li, mask, &idx, true);
         return soa;
     }
-    linear4_portable(v, p, sampler, (s, t, mask), c)
+    linear4_outlined(v, p, sampler, (s, t, mask), c)
+}
+
+/// [`linear4_portable`] as a call: the paths the AVX2 taps do not take (other formats,
+/// border wraps, coordinates out of their range) stay out of the probe loops, which
+/// inline the AVX2 taps (the loops were 28 KB of code each with it inlined).
+#[inline(never)]
+fn linear4_outlined<C: Counters>(
+    v: &LevelView<'_>,
+    p: &TapParams,
+    sampler: &Sampler,
+    lanes: (Vec4, Vec4, u8),
+    c: &mut C,
+) -> Quad4 {
+    linear4_portable(v, p, sampler, lanes, c)
 }
 
 /// The bilinear taps of two levels at the same lanes (the two levels of a trilinear
@@ -400,6 +414,21 @@ pub(crate) fn linear4x2_quad<C: Counters>(
             return q;
         }
     }
+    linear4x2_outlined(lo, hi, p, sampler, lanes, c)
+}
+
+/// The two taps of [`linear4x2_quad`] one level at a time (where the shared AVX2
+/// addressing does not apply), as a call: see [`linear4_outlined`].
+#[inline(never)]
+fn linear4x2_outlined<C: Counters>(
+    lo: &LevelView<'_>,
+    hi: &LevelView<'_>,
+    p: &TapParams,
+    sampler: &Sampler,
+    lanes: (Vec4, Vec4, u8),
+    c: &mut C,
+) -> [Quad4; 2] {
+    let live = u64::from(lanes.2.count_ones());
     c.taps(live);
     let a = linear4_quad(lo, p, sampler, lanes, c);
     c.taps(live);
