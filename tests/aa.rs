@@ -656,3 +656,131 @@ fn the_cli_rejects_bad_aa_options_with_exit_code_2() {
     assert!(out.exists());
     std::fs::remove_file(&out).unwrap();
 }
+
+// ---------------------------------------------------------------------------------------
+// Fused render-and-resolve
+// ---------------------------------------------------------------------------------------
+
+/// `render_aa` renders SSAA band by band and resolves behind the bands; the image
+/// must be byte for byte the unfused one (the whole sample buffer, then
+/// `resolve_grid`), with the same counters, for every filter, K, pattern, encoding,
+/// odd sizes whose bands do not divide the grid, and 1 or 2 threads.
+#[test]
+fn fused_ssaa_is_byte_identical_to_render_then_resolve() {
+    use rasterizer::resolve::resolve_grid;
+    let (w, h) = (53u32, 41u32);
+    let tris = [
+        [
+            DVec2::new(-3.0, 2.5),
+            DVec2::new(50.3, 7.9),
+            DVec2::new(20.2, 44.0),
+        ],
+        [
+            DVec2::new(10.0, -5.0),
+            DVec2::new(56.0, 30.0),
+            DVec2::new(3.7, 39.1),
+        ],
+    ];
+    let v: Vec<ClipVertex<2>> = tris
+        .iter()
+        .flatten()
+        .enumerate()
+        .map(|(i, &p)| {
+            at(
+                p,
+                w,
+                h,
+                [(p.x / 17.0) as f32, (p.y / 13.0 + i as f64) as f32],
+            )
+        })
+        .collect();
+    let shader = Uv;
+    let draws = [Draw {
+        vertices: &v,
+        indices: &[0, 1, 2, 3, 4, 5],
+        shader: &shader,
+    }];
+    let mut kernels = kernels().to_vec();
+    kernels.push(Kernel1d::Box { radius: 4.5 });
+    let patterns = [
+        SamplePattern::Grid { jitter: 0.0 },
+        SamplePattern::Grid { jitter: 0.5 },
+        SamplePattern::Sobol,
+    ];
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            for k in [1u32, 2, 3, 4, 8] {
+                for &pattern in &patterns {
+                    if pattern == SamplePattern::Sobol && !k.is_power_of_two() {
+                        continue;
+                    }
+                    let s = settings(w, h);
+                    let (buf, stats) =
+                        render_ssaa_samples(&s, k, pattern, 7, false, &draws).unwrap();
+                    for kernel in &kernels {
+                        for encoding in [Encoding::Linear, Encoding::Srgb] {
+                            let a = AaSettings {
+                                encoding,
+                                ..aa(AaMode::Ssaa { k }, pattern, *kernel)
+                            };
+                            let want = resolve_grid(&buf, k, w, h, kernel, encoding).unwrap();
+                            let f = render_aa(&s, &a, None, &draws).unwrap();
+                            assert!(f.fused);
+                            assert!(
+                                f.frame.image == want,
+                                "K {k}, {pattern:?}, {kernel:?}, {encoding:?}, {threads} threads"
+                            );
+                            assert_eq!(f.frame.stats, stats);
+                        }
+                    }
+                }
+            }
+        });
+    }
+}
+
+/// The same on the built-in scenes at 1920x1080-like proportions (small), SSAA 3
+/// and 4 with the wide filters: textured, many tiles per band, several bands.
+#[test]
+fn fused_scenes_match_the_unfused_resolve() {
+    use rasterizer::resolve::resolve_grid;
+    for name in ["plane", "sphere"] {
+        let scene = scenes::builtin(name, 131, 75).expect("scene");
+        for (k, kernel) in [
+            (4, Kernel1d::Lanczos { a: 3 }),
+            (3, Kernel1d::mitchell_default()),
+            (2, Kernel1d::Box { radius: 0.5 }),
+        ] {
+            let a = aa(
+                AaMode::Ssaa { k },
+                SamplePattern::Grid { jitter: 0.0 },
+                kernel,
+            );
+            let fused = render_scene(
+                &scene,
+                &RenderOptions {
+                    aa: a,
+                    ..RenderOptions::default()
+                },
+            )
+            .unwrap();
+            // The unfused reference: SSAA 1 settings at K times the size, then the
+            // resolve (the regular grid is the ordinary frame at K times the size).
+            let big = scenes::builtin(name, 131 * k, 75 * k).expect("scene");
+            let samples = render_scene(&big, &RenderOptions::default()).unwrap();
+            let buf = rasterizer::sample_buffer::SampleBuffer::from_vec(
+                131 * k,
+                75 * k,
+                1,
+                samples.image.into_pixels(),
+            )
+            .unwrap();
+            let want = resolve_grid(&buf, k, 131, 75, &kernel, Encoding::Linear).unwrap();
+            assert!(fused.image == want, "{name} K {k} {kernel:?}");
+        }
+    }
+}

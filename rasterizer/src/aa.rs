@@ -32,12 +32,18 @@ use texunit::kernel::{Kernel1d, KernelError};
 
 use crate::bin::TILE_SIZE;
 use crate::fixed::MAX_TARGET_SIZE;
-use crate::frame::{check_size, render_with_progress, Draw, Frame, FrameError, RenderSettings};
-use crate::multisample::{render_samples, ShadeAt};
+use crate::frame::{
+    check_size, render_with_progress, with_grid_tiles, Draw, Frame, FrameError, RenderSettings,
+};
+use crate::fused;
+use crate::multisample::{render_samples, with_sample_tiles, ShadeAt};
 use crate::positions::{GridOffsets, MsaaOffsets, PatternError, SamplePattern, MSAA_COUNTS};
-use crate::resolve::{resolve_grid, resolve_pixels, Encoding, ResolveError};
+#[cfg(doc)]
+use crate::resolve::resolve_grid;
+use crate::resolve::{resolve_pixels, Encoding, GridPlan, GridTaps, ResolveError};
 use crate::sample_buffer::SampleBuffer;
 use crate::shader::QuadShader;
+use crate::target::Target;
 
 /// Which anti-aliasing a frame uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -172,13 +178,27 @@ pub struct AaFrame<L> {
     /// The resolved image and the frame's counters (which count samples when
     /// anti-aliasing is on).
     pub frame: Frame<L>,
-    /// Time spent rendering the samples.
+    /// Time spent rendering the samples. SSAA (fused, see [`AaFrame::fused`]): the
+    /// serial set-up's wall time plus the time inside tile tasks summed over threads;
+    /// otherwise the wall time of the rendering.
     pub render_time: Duration,
-    /// Time spent in the resolve (zero when off).
+    /// Time spent in the resolve (zero when off). SSAA (fused): the time inside
+    /// resolve tasks summed over threads; otherwise the resolve's wall time.
     pub resolve_time: Duration,
+    /// Wall time of the whole frame (set-up, samples and resolve).
+    pub wall_time: Duration,
+    /// Whether samples and resolve ran fused ([`crate::fused`]: SSAA with one sample
+    /// per cell, every pattern); then `render_time + resolve_time` is the frame's
+    /// busy time over all threads and the resolve's share of it is
+    /// `resolve_time / (render_time + resolve_time)`.
+    pub fused: bool,
 }
 
 /// Renders `draws` with the anti-aliasing of `aa` and resolves the samples.
+///
+/// SSAA renders the sample grid band by band and resolves each band's output rows
+/// while its samples are in cache ([`crate::fused`]); the image is byte for byte the
+/// one [`render_ssaa_samples`] + [`resolve_grid`] give (tested).
 ///
 /// # Errors
 /// [`AaError`] for invalid settings, a sample grid over the budget, or a
@@ -189,16 +209,45 @@ pub fn render_aa<S: QuadShader<N>, const N: usize>(
     progress: Option<&AtomicUsize>,
     draws: &[Draw<'_, S, N>],
 ) -> Result<AaFrame<S::Local>, AaError> {
+    render_aa_with(settings, aa, progress, draws, true)
+}
+
+/// [`render_aa`] without the resolve work, for timing what the resolve adds: the
+/// same pipeline (for SSAA the same bands and ring) with every resolve task left
+/// out. The image is blank (zeros); the counters are those of [`render_aa`].
+///
+/// # Errors
+/// As [`render_aa`].
+pub fn render_aa_without_resolve<S: QuadShader<N>, const N: usize>(
+    settings: &RenderSettings,
+    aa: &AaSettings,
+    progress: Option<&AtomicUsize>,
+    draws: &[Draw<'_, S, N>],
+) -> Result<AaFrame<S::Local>, AaError> {
+    render_aa_with(settings, aa, progress, draws, false)
+}
+
+fn render_aa_with<S: QuadShader<N>, const N: usize>(
+    settings: &RenderSettings,
+    aa: &AaSettings,
+    progress: Option<&AtomicUsize>,
+    draws: &[Draw<'_, S, N>],
+    resolve: bool,
+) -> Result<AaFrame<S::Local>, AaError> {
     aa.validate()?;
     check_size(settings.width, settings.height)?;
     let start = Instant::now();
+    let blank = || Target::new(settings.width, settings.height, [0; 4]);
     match aa.mode {
         AaMode::Off => {
             let frame = render_with_progress(settings, progress, draws)?;
+            let t = start.elapsed();
             Ok(AaFrame {
                 frame,
-                render_time: start.elapsed(),
+                render_time: t,
                 resolve_time: Duration::ZERO,
+                wall_time: t,
+                fused: false,
             })
         }
         AaMode::Ssaa { k } => {
@@ -219,39 +268,39 @@ pub fn render_aa<S: QuadShader<N>, const N: usize>(
                 ..*settings
             };
             let offsets = GridOffsets::new(k, aa.pattern, aa.seed)?;
-            let (samples, stats, shader) = if offsets.is_regular() {
-                let f = render_with_progress(&grid, progress, draws)?;
-                let buf = SampleBuffer::from_vec(grid.width, grid.height, 1, f.image.into_pixels())
-                    .ok_or(FrameError::BadSize {
-                        width: grid.width,
-                        height: grid.height,
-                        max: MAX_TARGET_SIZE,
-                    })?;
-                (buf, f.stats, f.shader)
+            let taps = GridTaps::new(&aa.kernel, k, settings.width, settings.height)?;
+            let plan = GridPlan::new(&taps, k, aa.encoding);
+            let (gw, gh) = (gw as usize, gh as usize);
+            // The serial set-up (clip, set-up, binning) ends where the bands start.
+            let mut setup = Duration::ZERO;
+            let (stats, f) = if offsets.is_regular() {
+                with_grid_tiles(&grid, draws, |t| {
+                    setup = start.elapsed();
+                    fused::run(t, gw, gh, &plan, progress, resolve)
+                })?
             } else {
-                let f = render_samples(&grid, &offsets, ShadeAt::Sample, progress, draws)?;
-                (f.samples, f.stats, f.shader)
+                with_sample_tiles(&grid, &offsets, draws, |t| {
+                    setup = start.elapsed();
+                    fused::run(t, gw, gh, &plan, progress, resolve)
+                })?
             };
-            let render_time = start.elapsed();
-            let t = Instant::now();
-            let image = resolve_grid(
-                &samples,
-                k,
-                settings.width,
-                settings.height,
-                &aa.kernel,
-                aa.encoding,
-            )?;
-            let resolve_time = t.elapsed();
-            drop(samples);
+            let mut all = stats;
+            all.add_tile(&f.stats);
+            let image = if resolve {
+                Target::from_pixels(settings.width, settings.height, f.pixels)
+            } else {
+                blank()
+            };
             Ok(AaFrame {
                 frame: Frame {
                     image,
-                    stats,
-                    shader,
+                    stats: all,
+                    shader: f.local,
                 },
-                render_time,
-                resolve_time,
+                render_time: setup + f.render_busy,
+                resolve_time: f.resolve_busy,
+                wall_time: start.elapsed(),
+                fused: true,
             })
         }
         AaMode::Msaa { n } => {
@@ -259,7 +308,11 @@ pub fn render_aa<S: QuadShader<N>, const N: usize>(
             let f = render_samples(settings, &offsets, ShadeAt::Centre, progress, draws)?;
             let render_time = start.elapsed();
             let t = Instant::now();
-            let image = resolve_pixels(&f.samples, offsets.as_slice(), &aa.kernel, aa.encoding)?;
+            let image = if resolve {
+                resolve_pixels(&f.samples, offsets.as_slice(), &aa.kernel, aa.encoding)?
+            } else {
+                blank()
+            };
             Ok(AaFrame {
                 frame: Frame {
                     image,
@@ -268,6 +321,8 @@ pub fn render_aa<S: QuadShader<N>, const N: usize>(
                 },
                 render_time,
                 resolve_time: t.elapsed(),
+                wall_time: start.elapsed(),
+                fused: false,
             })
         }
     }

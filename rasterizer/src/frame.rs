@@ -151,27 +151,17 @@ pub fn render_with_progress<S: QuadShader<N>, const N: usize>(
     let (tile_stats, local) = slots
         .into_par_iter()
         .enumerate()
-        .map_init(
-            || {
-                Box::new(TileScratch {
-                    depth: [[[[1.0; 2]; QS]; 2]; QS],
-                    color: [[[[[0.0; 4]; 2]; QS]; 2]; QS],
-                    columns: [[0.0; 4]; QS],
-                    rows: [[0.0; 4]; QS],
-                })
-            },
-            |scratch, (i, mut slot)| {
-                debug_assert_eq!(
-                    i,
-                    (slot.y / TILE_SIZE) as usize * tiles_x + (slot.x / TILE_SIZE) as usize
-                );
-                let r = ctx.render_tile(&bins.bins[i], &mut slot, scratch);
-                if let Some(p) = progress {
-                    p.fetch_add(1, Ordering::Relaxed);
-                }
-                r
-            },
-        )
+        .map_init(new_scratch, |scratch, (i, mut slot)| {
+            debug_assert_eq!(
+                i,
+                (slot.y / TILE_SIZE) as usize * tiles_x + (slot.x / TILE_SIZE) as usize
+            );
+            let r = ctx.render_tile(&bins.bins[i], &mut slot, scratch);
+            if let Some(p) = progress {
+                p.fetch_add(1, Ordering::Relaxed);
+            }
+            r
+        })
         .reduce(
             || (FrameStats::default(), S::Local::default()),
             merge_tile_results::<S, N>,
@@ -181,6 +171,79 @@ pub fn render_with_progress<S: QuadShader<N>, const N: usize>(
         image,
         stats,
         shader: local,
+    })
+}
+
+/// The tiles of one frame, set up and binned, rendered one at a time by the fused
+/// SSAA pipeline ([`crate::fused`]) into whatever rows it hands each tile.
+pub(crate) struct GridTiles<'a, 'd, S, const N: usize> {
+    ctx: TileContext<'a, 'd, S, N>,
+    bins: &'a Bins,
+}
+
+impl<S: QuadShader<N>, const N: usize> crate::fused::BandRender for GridTiles<'_, '_, S, N> {
+    type Local = S::Local;
+    type Scratch = Box<TileScratch>;
+
+    fn scratch(&self) -> Box<TileScratch> {
+        new_scratch()
+    }
+
+    fn tile(
+        &self,
+        index: usize,
+        x: u32,
+        y: u32,
+        rows: Vec<&mut [[u8; 4]]>,
+        scratch: &mut Box<TileScratch>,
+    ) -> (FrameStats, S::Local) {
+        let mut slot = TileSlot { x, y, rows };
+        self.ctx
+            .render_tile(&self.bins.bins[index], &mut slot, scratch)
+    }
+
+    fn merge(a: &mut S::Local, b: S::Local) {
+        S::merge(a, b);
+    }
+}
+
+/// Sets up and bins `draws` as [`render_with_progress`] does and hands the tiles to
+/// `f`; returns the set-up statistics (tile counters are `f`'s to add) and `f`'s
+/// result.
+///
+/// # Errors
+/// As [`render`].
+pub(crate) fn with_grid_tiles<S: QuadShader<N>, const N: usize, T>(
+    settings: &RenderSettings,
+    draws: &[Draw<'_, S, N>],
+    f: impl FnOnce(&GridTiles<'_, '_, S, N>) -> T,
+) -> Result<(FrameStats, T), FrameError> {
+    check_size(settings.width, settings.height)?;
+    let mut stats = FrameStats::default();
+    let (tris, owner) = setup_draws(settings, draws, &mut stats, 0)?;
+    let mut bins = Bins::new(settings.width, settings.height);
+    for (i, t) in tris.iter().enumerate() {
+        stats.bin_entries += bins.insert(i as u32, t);
+    }
+    let tiles = GridTiles {
+        ctx: TileContext {
+            tris: &tris,
+            owner: &owner,
+            draws,
+            settings,
+        },
+        bins: &bins,
+    };
+    let out = f(&tiles);
+    Ok((stats, out))
+}
+
+fn new_scratch() -> Box<TileScratch> {
+    Box::new(TileScratch {
+        depth: [[[[1.0; 2]; QS]; 2]; QS],
+        color: [[[[[0.0; 4]; 2]; QS]; 2]; QS],
+        columns: [[0.0; 4]; QS],
+        rows: [[0.0; 4]; QS],
     })
 }
 
@@ -293,7 +356,7 @@ type ColorTile = [[[[[f32; 4]; 2]; QS]; 2]; QS];
 /// Per-thread scratch: the tile being rendered (82 KiB, stays in L2) and the
 /// current triangle's plane terms per quad column and row of the tile (see
 /// [`QuadPlanes::column`]).
-struct TileScratch {
+pub(crate) struct TileScratch {
     depth: DepthTile,
     color: ColorTile,
     columns: [[f64; 4]; QS],

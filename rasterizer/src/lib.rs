@@ -21,6 +21,7 @@ pub mod bin;
 pub mod clip;
 pub mod fixed;
 pub mod frame;
+mod fused;
 pub mod gl_plane;
 pub mod hash;
 pub mod interp;

@@ -21,7 +21,7 @@ use crate::bin::{Bins, FULL_TILE, TILE_SIZE};
 use crate::fixed::SUBPIXEL_ONE;
 use crate::frame::{check_size, merge_tile_results, setup_draws, Draw, FrameError, RenderSettings};
 use crate::interp::{w_quad, Plane};
-use crate::positions::{SampleOffsets, MAX_CELL_SAMPLES, MAX_OFFSET};
+use crate::positions::{GridOffsets, SampleOffsets, MAX_CELL_SAMPLES, MAX_OFFSET};
 use crate::quad::Quad;
 use crate::raster::raster_tile;
 use crate::sample_buffer::SampleBuffer;
@@ -130,6 +130,83 @@ fn render_with<S: QuadShader<N>, P: SampleOffsets, const N: usize, const AT_SAMP
     })
 }
 
+/// The tiles of one SSAA frame at displaced samples (one sample per cell), set up
+/// and binned, rendered one at a time by the fused pipeline ([`crate::fused`]).
+pub(crate) struct SampleTiles<'a, 'd, S, P, const N: usize> {
+    ctx: Ctx<'a, 'd, S, P, N, true>,
+    bins: &'a Bins,
+}
+
+impl<S: QuadShader<N>, P: SampleOffsets, const N: usize> crate::fused::BandRender
+    for SampleTiles<'_, '_, S, P, N>
+{
+    type Local = S::Local;
+    type Scratch = Scratch;
+
+    fn scratch(&self) -> Scratch {
+        let cells = (TILE_SIZE * TILE_SIZE) as usize;
+        Scratch {
+            depth: vec![0.0; cells],
+            color: vec![[0; 4]; cells],
+        }
+    }
+
+    fn tile(
+        &self,
+        index: usize,
+        x: u32,
+        y: u32,
+        rows: Vec<&mut [[u8; 4]]>,
+        scratch: &mut Scratch,
+    ) -> (FrameStats, S::Local) {
+        let cols = rows.first().map_or(0, |r| r.len());
+        let mut slot = Slot { x, y, cols, rows };
+        self.ctx.tile(&self.bins.bins[index], &mut slot, scratch)
+    }
+
+    fn merge(a: &mut S::Local, b: S::Local) {
+        S::merge(a, b);
+    }
+}
+
+/// Sets up and bins `draws` as [`render_samples`] with [`ShadeAt::Sample`] does and
+/// hands the tiles to `f` (the SSAA patterns: one sample per cell). Returns the
+/// set-up statistics (tile counters are `f`'s to add) and `f`'s result.
+///
+/// # Errors
+/// As [`crate::frame::render`].
+pub(crate) fn with_sample_tiles<S: QuadShader<N>, const N: usize, T>(
+    settings: &RenderSettings,
+    offsets: &GridOffsets,
+    draws: &[Draw<'_, S, N>],
+    f: impl FnOnce(&SampleTiles<'_, '_, S, GridOffsets, N>) -> T,
+) -> Result<(FrameStats, T), FrameError> {
+    check_size(settings.width, settings.height)?;
+    debug_assert_eq!(offsets.count(), 1);
+    let margin = offsets.max_offset();
+    let mut stats = FrameStats::default();
+    let (exact, owner) = setup_draws(settings, draws, &mut stats, margin)?;
+    let dilated: Vec<Triangle<N>> = exact.iter().map(|t| t.dilated(margin)).collect();
+    let mut bins = Bins::new(settings.width, settings.height);
+    for (i, t) in dilated.iter().enumerate() {
+        stats.bin_entries += bins.insert(i as u32, t);
+    }
+    let tiles = SampleTiles {
+        ctx: Ctx {
+            exact: &exact,
+            dilated: &dilated,
+            owner: &owner,
+            draws,
+            settings,
+            offsets,
+            m: 1,
+        },
+        bins: &bins,
+    };
+    let out = f(&tiles);
+    Ok((stats, out))
+}
+
 /// One tile's rows of the sample buffer (each `tile width · m` samples).
 struct Slot<'a> {
     x: u32,
@@ -162,7 +239,7 @@ fn tile_slots(data: &mut [[u8; 4]], width: usize, m: usize) -> Vec<Slot<'_>> {
 
 /// Per-thread tile scratch: `TILE_SIZE² · m` depths and colours (at most
 /// 256 KiB for m = 8), cell-major like the sample buffer.
-struct Scratch {
+pub(crate) struct Scratch {
     depth: Vec<f32>,
     color: Vec<[u8; 4]>,
 }

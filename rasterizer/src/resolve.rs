@@ -914,43 +914,246 @@ fn grid_rows<D: RowDecode>(
         .for_each_init(
             || {
                 let p = Planes::new(k as usize, w);
-                (p.clone_empty(), p, Vec::new())
+                (p.clone_empty(), p)
             },
-            |(pa, pb, rows), (ci, out)| {
+            |(pa, pb), (ci, out)| {
                 let row = |r: usize| buf.row(r as u32).as_flattened();
-                let last = ci * ROWS_PER_TASK + out.len() / w - 1;
-                let mut pairs = out.chunks_exact_mut(2 * w);
-                for (j, two) in pairs.by_ref().enumerate() {
-                    let o = ci * ROWS_PER_TASK + 2 * j;
-                    let ((sa, wa), (sb, wb)) = (ty.taps(o), ty.taps(o + 1));
-                    let (oa, ob) = two.split_at_mut(w);
-                    rows.clear();
-                    // Two rows at once only when they share sample rows (not,
-                    // e.g., the box of radius ½): otherwise the single-row pass,
-                    // with its larger blocks, is faster.
-                    if sb >= sa && sb + wb.len() >= sa + wa.len() && sb < sa + wa.len() {
-                        rows.extend((sa..sb + wb.len()).map(row));
-                        decode.vertical2(pa, pb, rows, wa, wb, sb - sa);
-                    } else {
-                        rows.extend((sa..sa + wa.len()).map(row));
-                        decode.vertical(pa, rows, wa);
-                        rows.clear();
-                        rows.extend((sb..sb + wb.len()).map(row));
-                        decode.vertical(pb, rows, wb);
-                    }
-                    plan.horizontal(pa, oa, decode);
-                    plan.horizontal(pb, ob, decode);
-                }
-                for orow in pairs.into_remainder().chunks_exact_mut(w) {
-                    let (s, wy) = ty.taps(last);
-                    rows.clear();
-                    rows.extend((s..s + wy.len()).map(row));
-                    decode.vertical(pa, rows, wy);
-                    plan.horizontal(pa, orow, decode);
-                }
+                rows_piece(&row, &plan, ty, decode, ci * ROWS_PER_TASK, out, pa, pb);
             },
         );
     pixels
+}
+
+/// The vertical-first resolve of the output rows `y0..` that `out` holds (whole rows
+/// of `W` pixels), the sample rows read through `row`: two rows at a time from a
+/// pair's shared sample rows, then one. Every output value is the same whatever `y0`
+/// and the number of rows (the contract of [`RowDecode::vertical2`]), so any split of
+/// the image into pieces gives the same image.
+#[allow(clippy::too_many_arguments)]
+fn rows_piece<'r, D: RowDecode>(
+    row: &dyn Fn(usize) -> &'r [u8],
+    plan: &RowPlan<'_>,
+    ty: &AxisTaps,
+    decode: &D,
+    y0: usize,
+    out: &mut [[u8; 4]],
+    pa: &mut Planes,
+    pb: &mut Planes,
+) {
+    let w = pa.w;
+    if out.is_empty() || w == 0 {
+        return;
+    }
+    // At most the widest vertical window of two rows: allocated once per piece.
+    let mut rows: Vec<&[u8]> = Vec::with_capacity(2 * ty.width() + 2 * pa.k);
+    let last = y0 + out.len() / w - 1;
+    let mut pairs = out.chunks_exact_mut(2 * w);
+    for (j, two) in pairs.by_ref().enumerate() {
+        let o = y0 + 2 * j;
+        let ((sa, wa), (sb, wb)) = (ty.taps(o), ty.taps(o + 1));
+        let (oa, ob) = two.split_at_mut(w);
+        rows.clear();
+        // Two rows at once only when they share sample rows (not, e.g., the box of
+        // radius ½): otherwise the single-row pass, with its larger blocks, is faster.
+        if sb >= sa && sb + wb.len() >= sa + wa.len() && sb < sa + wa.len() {
+            rows.extend((sa..sb + wb.len()).map(row));
+            decode.vertical2(pa, pb, &rows, wa, wb, sb - sa);
+        } else {
+            rows.extend((sa..sa + wa.len()).map(row));
+            decode.vertical(pa, &rows, wa);
+            rows.clear();
+            rows.extend((sb..sb + wb.len()).map(row));
+            decode.vertical(pb, &rows, wb);
+        }
+        plan.horizontal(pa, oa, decode);
+        plan.horizontal(pb, ob, decode);
+    }
+    for orow in pairs.into_remainder().chunks_exact_mut(w) {
+        let (s, wy) = ty.taps(last);
+        rows.clear();
+        rows.extend((s..s + wy.len()).map(row));
+        decode.vertical(pa, &rows, wy);
+        plan.horizontal(pa, orow, decode);
+    }
+}
+
+/// The grid resolve prepared once per frame for the fused render-and-resolve
+/// ([`crate::fused`]): the same choice of pass as [`resolve_grid`] (same taps, same
+/// arithmetic), run on pieces of the image as their sample rows become available.
+///
+/// Two shapes: the fixed-point two-pass resolve ([`GridPlan::two_pass`]: a horizontal
+/// pass per pair of sample rows, then a vertical pass per output row over the
+/// filtered pairs) and the vertical-first passes (per piece of output rows, straight
+/// from the sample rows).
+pub(crate) struct GridPlan<'a> {
+    k: usize,
+    w: usize,
+    h: usize,
+    ty: &'a AxisTaps,
+    kind: PlanKind<'a>,
+}
+
+enum PlanKind<'a> {
+    Fixed(fixed::Plan),
+    Rows(RowPlan<'a>, RowsDecode),
+}
+
+enum RowsDecode {
+    I16,
+    Bytes,
+    Srgb(SrgbBytes),
+}
+
+/// Per-thread scratch of [`GridPlan`]'s passes, allocated once per frame and thread.
+pub(crate) struct GridScratch {
+    row16: Vec<i16>,
+    pa: Planes,
+    pb: Planes,
+}
+
+/// The taps of both axes of a grid resolve (see [`GridPlan::new`]).
+pub(crate) struct GridTaps {
+    tx: AxisTaps,
+    ty: AxisTaps,
+}
+
+impl GridTaps {
+    /// Taps of a `K·out_w × K·out_h` grid resolved to `out_w × out_h`.
+    ///
+    /// # Errors
+    /// [`ResolveError`] for an invalid kernel or K = 0.
+    pub(crate) fn new(
+        kernel: &Kernel1d,
+        k: u32,
+        out_w: u32,
+        out_h: u32,
+    ) -> Result<Self, ResolveError> {
+        if k == 0 {
+            return Err(ResolveError::Shape {
+                width: 0,
+                height: 0,
+                samples: 1,
+                out_w,
+                out_h,
+            });
+        }
+        Ok(Self {
+            tx: AxisTaps::new(kernel, k, out_w)?,
+            ty: AxisTaps::new(kernel, k, out_h)?,
+        })
+    }
+}
+
+impl<'a> GridPlan<'a> {
+    /// The plan [`resolve_grid`] would follow for these taps and encoding.
+    pub(crate) fn new(taps: &'a GridTaps, k: u32, encoding: Encoding) -> Self {
+        let (tx, ty) = (&taps.tx, &taps.ty);
+        let two_pass = encoding == Encoding::Linear && fixed::available(tx, ty, k);
+        let rows = |d| PlanKind::Rows(RowPlan::new(tx, k as usize), d);
+        let kind = match encoding {
+            _ if two_pass => match fixed::Plan::new(tx, ty, k as usize) {
+                Some(p) => PlanKind::Fixed(p),
+                None => rows(RowsDecode::I16),
+            },
+            Encoding::Linear if LinearI16::used(ty, k) => rows(RowsDecode::I16),
+            Encoding::Linear => rows(RowsDecode::Bytes),
+            Encoding::Srgb => rows(RowsDecode::Srgb(SrgbBytes(Decode::new(Encoding::Srgb)))),
+        };
+        Self {
+            k: k as usize,
+            w: tx.outputs(),
+            h: ty.outputs(),
+            ty,
+            kind,
+        }
+    }
+
+    /// Output size.
+    pub(crate) fn size(&self) -> (usize, usize) {
+        (self.w, self.h)
+    }
+
+    /// Whether this is the two-pass (horizontal-first) resolve.
+    pub(crate) fn two_pass(&self) -> bool {
+        matches!(self.kind, PlanKind::Fixed(_))
+    }
+
+    /// Values of one filtered row pair (two-pass only).
+    pub(crate) fn pair_len(&self) -> usize {
+        4 * self.w
+    }
+
+    /// The sample rows output row `y` reads (vertical-first), or the row pairs
+    /// (two-pass).
+    pub(crate) fn reads(&self, y: usize) -> std::ops::Range<usize> {
+        match &self.kind {
+            PlanKind::Fixed(p) => p.pairs(y),
+            PlanKind::Rows(..) => {
+                let (s, w) = self.ty.taps(y);
+                s..s + w.len()
+            }
+        }
+    }
+
+    /// Fresh scratch for one thread.
+    pub(crate) fn scratch(&self) -> GridScratch {
+        let (row16, planes) = match &self.kind {
+            PlanKind::Fixed(p) => (p.scratch(), 0),
+            PlanKind::Rows(..) => (0, self.w),
+        };
+        let p = Planes::new(self.k, planes);
+        GridScratch {
+            row16: vec![0; row16],
+            pa: p.clone_empty(),
+            pb: p,
+        }
+    }
+
+    /// Two-pass: the horizontal pass of the sample rows `rows` (a pair `2m`, `2m + 1`)
+    /// into `dst` ([`Self::pair_len`] values), prefetching the next pair `ahead`.
+    pub(crate) fn horizontal(
+        &self,
+        rows: [&[u8]; 2],
+        ahead: Option<[&[u8]; 2]>,
+        scratch: &mut GridScratch,
+        dst: &mut [i32],
+    ) {
+        if let PlanKind::Fixed(p) = &self.kind {
+            p.horizontal(rows, ahead, &mut scratch.row16, dst);
+        }
+    }
+
+    /// Two-pass: output row `y` from its filtered pairs (`pair(m)` for `m` in
+    /// [`Self::reads`]`(y)`).
+    pub(crate) fn vertical<'p>(
+        &self,
+        y: usize,
+        pair: &dyn Fn(usize) -> &'p [i32],
+        orow: &mut [[u8; 4]],
+    ) {
+        if let PlanKind::Fixed(p) = &self.kind {
+            p.vertical(y, pair, orow);
+        }
+    }
+
+    /// Vertical-first: the output rows `y0..` that `out` holds, from the sample rows
+    /// `row(r)` (bytes).
+    pub(crate) fn rows<'r>(
+        &self,
+        row: &dyn Fn(usize) -> &'r [u8],
+        y0: usize,
+        out: &mut [[u8; 4]],
+        scratch: &mut GridScratch,
+    ) {
+        let GridScratch { pa, pb, .. } = scratch;
+        if let PlanKind::Rows(plan, d) = &self.kind {
+            match d {
+                RowsDecode::I16 => rows_piece(row, plan, self.ty, &LinearI16, y0, out, pa, pb),
+                RowsDecode::Bytes => rows_piece(row, plan, self.ty, &LinearBytes, y0, out, pa, pb),
+                RowsDecode::Srgb(s) => rows_piece(row, plan, self.ty, s, y0, out, pa, pb),
+            }
+        }
+    }
 }
 
 /// Output pixels per group of the horizontal pass: 16 RGBA sums are eight

@@ -285,7 +285,12 @@ pub(super) fn resolve(
                         }
                         slots.push(slot);
                     }
-                    cpu.vertical(pairs, stride, slots, wp, orow);
+                    let pairs = &*pairs;
+                    cpu.vertical(
+                        &|j| &pairs[slots[j] * stride..(slots[j] + 1) * stride],
+                        wp,
+                        orow,
+                    );
                 }
             },
         );
@@ -339,4 +344,95 @@ pub(super) fn model(buf: &SampleBuffer, k: usize, tx: &AxisTaps, ty: &AxisTaps) 
         }
     }
     out
+}
+
+/// The CPU token of the AVX2 passes; uninhabited where they do not exist, so a
+/// [`Plan`] cannot be made there.
+#[cfg(target_arch = "x86_64")]
+type Cpu = avx2::Avx2;
+#[cfg(not(target_arch = "x86_64"))]
+#[derive(Clone, Copy, Debug)]
+enum Cpu {}
+
+/// The two passes prepared once per frame for the fused render-and-resolve
+/// (`crate::fused`), which runs them band by band: [`Plan::horizontal`] on each
+/// sample-row pair as soon as its band is rendered, [`Plan::vertical`] on each output
+/// row as soon as the pairs it reads are filtered. The sums are those of
+/// [`resolve`], so the images are the same bit for bit (tested against it).
+#[derive(Debug)]
+pub(super) struct Plan {
+    cpu: Cpu,
+    ht: HTaps,
+    vt: VTaps,
+}
+
+impl Plan {
+    /// `None` without AVX2 (check [`available`] first).
+    pub(super) fn new(tx: &AxisTaps, ty: &AxisTaps, k: usize) -> Option<Self> {
+        #[cfg(target_arch = "x86_64")]
+        let cpu = avx2::Avx2::detect()?;
+        #[cfg(not(target_arch = "x86_64"))]
+        let cpu: Cpu = {
+            let _ = (tx, ty, k);
+            return None;
+        };
+        #[allow(unreachable_code)]
+        Some(Self {
+            cpu,
+            ht: HTaps::new(tx, k),
+            vt: VTaps::new(ty),
+        })
+    }
+
+    /// The row pairs output row `y` reads.
+    pub(super) fn pairs(&self, y: usize) -> std::ops::Range<usize> {
+        let (first, w) = self.vt.taps(y);
+        first..first + w.len()
+    }
+
+    /// `i16` scratch values [`Self::horizontal`] needs.
+    pub(super) fn scratch(&self) -> usize {
+        #[cfg(target_arch = "x86_64")]
+        {
+            self.ht.scratch()
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        match self.cpu {}
+    }
+
+    /// The horizontal pass of one pair of sample rows into `dst` (`4·W` values),
+    /// prefetching `ahead`.
+    pub(super) fn horizontal(
+        &self,
+        rows: [&[u8]; 2],
+        ahead: Option<[&[u8]; 2]>,
+        row16: &mut [i16],
+        dst: &mut [i32],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        self.cpu.horizontal(rows, ahead, row16, &self.ht, dst);
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let _ = (rows, ahead, row16, dst);
+            match self.cpu {}
+        }
+    }
+
+    /// The vertical pass of output row `y`: `pair(m)` is the filtered pair `m` of
+    /// [`Self::pairs`]`(y)`.
+    pub(super) fn vertical<'p>(
+        &self,
+        y: usize,
+        pair: &dyn Fn(usize) -> &'p [i32],
+        orow: &mut [[u8; 4]],
+    ) {
+        let (first, w) = self.vt.taps(y);
+        #[cfg(target_arch = "x86_64")]
+        self.cpu.vertical(&|j| pair(first + j), w, orow);
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let _ = (first, w, pair, orow);
+            match self.cpu {}
+        }
+    }
 }

@@ -41,18 +41,18 @@ impl Avx2 {
         unsafe { horizontal_avx2(rows, ahead, row16, taps, dst) }
     }
 
-    /// One output row from its row pairs: pair `j` is `pairs[slots[j]·stride..][..
-    /// stride]` with packed weights `w[j]`.
-    pub(super) fn vertical(
+    /// One output row from its row pairs: pair `j` (at least `4·out.len()` values) is
+    /// `pair(j)`, with packed weights `w[j]`. The pairs come through a function so that
+    /// the ring they live in can be one buffer (the whole-buffer resolve) or a ring of
+    /// bands another task is writing one band of (the fused resolve, `crate::fused`).
+    pub(super) fn vertical<'p>(
         self,
-        pairs: &[i32],
-        stride: usize,
-        slots: &[usize],
+        pair: &dyn Fn(usize) -> &'p [i32],
         w: &[i32],
         out: &mut [[u8; 4]],
     ) {
         // SAFETY: as in `horizontal`: the token proves AVX2.
-        unsafe { vertical_avx2(pairs, stride, slots, w, out) }
+        unsafe { vertical_avx2(pair, w, out) }
     }
 }
 
@@ -267,16 +267,16 @@ fn horizontal_avx2(
 }
 
 #[target_feature(enable = "avx2")]
-fn vertical_avx2(pairs: &[i32], stride: usize, slots: &[usize], w: &[i32], out: &mut [[u8; 4]]) {
+fn vertical_avx2<'p>(pair: &dyn Fn(usize) -> &'p [i32], w: &[i32], out: &mut [[u8; 4]]) {
     let n = out.len();
     let half = _mm256_set1_epi32(1 << 20);
     // Pixel order after the two in-lane packs: [0 2 4 6 | 1 3 5 7].
     let order = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);
     for (g, bytes) in out.as_flattened_mut().chunks_exact_mut(64).enumerate() {
         let mut acc = [_mm256_setzero_si256(); 8];
-        for (&slot, &wj) in slots.iter().zip(w) {
-            let at = slot * stride + 64 * g;
-            let src = pairs[at..at + 64].chunks_exact(8);
+        for (j, &wj) in w.iter().enumerate() {
+            let at = 64 * g;
+            let src = pair(j)[at..at + 64].chunks_exact(8);
             let wv = _mm256_set1_epi32(wj);
             for (a, s) in acc.iter_mut().zip(src) {
                 let s = load32(s.try_into().expect("8 values"));
@@ -294,11 +294,11 @@ fn vertical_avx2(pairs: &[i32], stride: usize, slots: &[usize], w: &[i32], out: 
     }
     for x in 16 * (n / 16)..n {
         out[x] = std::array::from_fn(|c| {
-            let sum: i32 = slots
+            let sum: i32 = w
                 .iter()
-                .zip(w)
-                .map(|(&slot, &wj)| {
-                    let v = pairs[slot * stride + 4 * x + c];
+                .enumerate()
+                .map(|(j, &wj)| {
+                    let v = pair(j)[4 * x + c];
                     i32::from(v as i16) * i32::from(wj as i16) + (v >> 16) * (wj >> 16)
                 })
                 .sum();
