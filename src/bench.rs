@@ -81,6 +81,22 @@ pub fn bench_one(
 }
 
 /// One timed anti-aliasing configuration.
+///
+/// What the resolve costs is measured two ways (the README's "Anti-aliasing
+/// performance" section quotes both):
+///
+/// * **Share of the work** (`resolve_pct`). SSAA renders and resolves fused, band by
+///   band, so the resolve has no wall-clock interval of its own: every task times
+///   itself and the frame's busy time is the serial set-up plus the time inside all
+///   tile and resolve tasks, summed over threads; `resolve_pct` is the median over the
+///   frames of `resolve / busy`. Idle time (a thread waiting at the end of a band) is
+///   in neither. MSAA resolves after rendering: there it is the resolve's wall time
+///   over the frame's, as before.
+/// * **A/B** (`ab_pct`). Each timed frame is followed by the same frame with the
+///   resolve left out ([`crate::render::render_scene_without_resolve`]: same bands,
+///   same ring); `ab_pct = (frame − render-only) / frame` of the medians, which also
+///   counts what the resolve costs the rendering (cache, bandwidth, idle at the
+///   bands' ends). Noisy: the difference of two noisy medians.
 #[derive(Clone, Debug, Serialize)]
 pub struct AaBenchRow {
     /// Scene name.
@@ -91,20 +107,31 @@ pub struct AaBenchRow {
     pub aa: String,
     /// Render threads.
     pub threads: usize,
-    /// Median whole-frame time (samples + resolve), milliseconds.
+    /// Median whole-frame wall time (samples + resolve), milliseconds.
     pub median_ms: f64,
-    /// Median resolve time, milliseconds.
+    /// Median resolve time, milliseconds: fused SSAA, the time inside resolve tasks
+    /// summed over threads; MSAA, the resolve's wall time.
     pub resolve_median_ms: f64,
-    /// `resolve_median_ms / median_ms`, percent.
+    /// Median busy time of the frame, summed over threads (fused SSAA; MSAA: the
+    /// frame's wall time), milliseconds.
+    pub busy_median_ms: f64,
+    /// The resolve's share of the frame's work, percent (see the type's doc).
     pub resolve_pct: f64,
-    /// Timed frames.
+    /// Median wall time of the same frame without the resolve, milliseconds.
+    pub render_only_ms: f64,
+    /// `(median_ms − render_only_ms) / median_ms`, percent.
+    pub ab_pct: f64,
+    /// Whether the frame ran fused.
+    pub fused: bool,
+    /// Timed frames (each with and without the resolve).
     pub frames: usize,
     /// Texture lookups of one frame (K² per covered pixel for SSAA K).
     pub lookups: u64,
 }
 
-/// Renders `scene` with anti-aliasing `aa` (and texture counters on for one
-/// extra frame, to report lookups) and reports median frame and resolve times.
+/// Renders `scene` with anti-aliasing `aa`, interleaving each timed frame with the
+/// same frame without the resolve, (and texture counters on for one extra frame, to
+/// report lookups) and reports the medians of [`AaBenchRow`].
 ///
 /// # Errors
 /// When the scene cannot be rendered with these settings.
@@ -123,12 +150,25 @@ pub fn bench_aa(
     };
     for _ in 0..warmup {
         render_scene(scene, &opts)?;
+        crate::render::render_scene_without_resolve(scene, &opts)?;
     }
-    let (mut times, mut resolves) = (Vec::new(), Vec::new());
+    let (mut times, mut resolves, mut busy, mut bare) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut shares = Vec::new();
+    let mut fused = false;
     for _ in 0..frames.max(1) {
         let r = render_scene(scene, &opts)?;
+        fused = r.fused;
+        let b = if r.fused {
+            r.render_time + r.resolve_time
+        } else {
+            r.time
+        };
         times.push(r.time);
         resolves.push(r.resolve_time);
+        busy.push(b);
+        shares.push(r.resolve_time.as_secs_f64() / b.as_secs_f64().max(1e-12));
+        bare.push(crate::render::render_scene_without_resolve(scene, &opts)?.time);
     }
     let lookups = render_scene(
         scene,
@@ -140,15 +180,26 @@ pub fn bench_aa(
     .texture
     .lookups;
     let frame_ms = median_ms(&mut times);
-    let resolve_median_ms = median_ms(&mut resolves);
+    let render_only_ms = median_ms(&mut bare);
+    shares.sort_by(f64::total_cmp);
+    let n = shares.len();
+    let share = if n % 2 == 1 {
+        shares[n / 2]
+    } else {
+        (shares[n / 2 - 1] + shares[n / 2]) / 2.0
+    };
     Ok(AaBenchRow {
         scene: scene.name.clone(),
         filter,
         aa: crate::aa_args::AaArgs::label(&aa),
         threads,
         median_ms: frame_ms,
-        resolve_median_ms,
-        resolve_pct: 100.0 * resolve_median_ms / frame_ms,
+        resolve_median_ms: median_ms(&mut resolves),
+        busy_median_ms: median_ms(&mut busy),
+        resolve_pct: 100.0 * share,
+        render_only_ms,
+        ab_pct: 100.0 * (frame_ms - render_only_ms) / frame_ms,
+        fused,
         frames: times.len(),
         lookups,
     })

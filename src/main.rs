@@ -559,8 +559,13 @@ fn bench(a: &BenchArgs) -> Result<()> {
     }
     let mut aa_rows = Vec::new();
     println!();
-    println!("| scene | anti-aliasing | frame ms | resolve ms | resolve % | lookups |");
-    println!("|---|---|---|---|---|---|");
+    // Columns: see `texrast::bench::AaBenchRow` (resolve ms and busy ms are summed
+    // over threads for fused SSAA; resolve % is of the busy time; A/B % compares the
+    // frame with the same frame without the resolve).
+    println!(
+        "| scene | anti-aliasing | frame ms | no-resolve ms | resolve ms | busy ms | resolve % | A/B % | lookups |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
     for name in &a.scenes {
         let size = SizeOverride {
             width: Some(a.width),
@@ -579,12 +584,15 @@ fn bench(a: &BenchArgs) -> Result<()> {
                 )
             })?;
             println!(
-                "| {} | {} | {:.1} | {:.1} | {:.1} | {} |",
+                "| {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {} |",
                 row.scene,
                 row.aa,
                 row.median_ms,
+                row.render_only_ms,
                 row.resolve_median_ms,
+                row.busy_median_ms,
                 row.resolve_pct,
+                row.ab_pct,
                 row.lookups
             );
             aa_rows.push(row);

@@ -139,8 +139,18 @@ pub struct Rendered {
     /// Wall time of the frame: transform, clip, setup, binning, rasterization and
     /// shading. Excludes scene loading and image encoding.
     pub time: Duration,
-    /// The part of `time` spent resolving anti-aliasing samples (zero without AA).
+    /// Time spent resolving anti-aliasing samples (zero without AA). With the fused
+    /// SSAA pipeline (`fused`) the resolve overlaps the rendering: this is the time
+    /// inside resolve tasks summed over threads (see [`rasterizer::aa::AaFrame`]);
+    /// otherwise (MSAA) the resolve's wall time, a part of `time`.
     pub resolve_time: Duration,
+    /// Time spent rendering the samples: fused SSAA, the set-up's wall time plus the
+    /// time inside tile tasks summed over threads; otherwise the wall time before the
+    /// resolve.
+    pub render_time: Duration,
+    /// Whether samples and resolve ran fused (SSAA): then `render_time +
+    /// resolve_time` is the frame's busy time over all threads.
+    pub fused: bool,
 }
 
 /// Why a frame could not be rendered.
@@ -188,6 +198,28 @@ pub fn render_scene_with_progress(
     scene: &Scene,
     opts: &RenderOptions,
     progress: Option<&AtomicUsize>,
+) -> Result<Rendered, RenderError> {
+    render_scene_impl(scene, opts, progress, true)
+}
+
+/// [`render_scene`] with the anti-aliasing resolve left out
+/// ([`rasterizer::aa::render_aa_without_resolve`]): for timing what the resolve
+/// adds to a frame (`texrast bench --aa`). The image is blank with AA on.
+///
+/// # Errors
+/// As [`render_scene`].
+pub fn render_scene_without_resolve(
+    scene: &Scene,
+    opts: &RenderOptions,
+) -> Result<Rendered, RenderError> {
+    render_scene_impl(scene, opts, None, false)
+}
+
+fn render_scene_impl(
+    scene: &Scene,
+    opts: &RenderOptions,
+    progress: Option<&AtomicUsize>,
+    resolve: bool,
 ) -> Result<Rendered, RenderError> {
     for m in &scene.meshes {
         if m.material >= scene.materials.len() {
@@ -249,6 +281,7 @@ pub fn render_scene_with_progress(
     let opts = &aa_opts;
     let job = Job {
         srgb,
+        resolve,
         scene,
         opts,
         textures: &textures,
@@ -308,6 +341,8 @@ struct Job<'a> {
     memories: &'a [TexelMemory],
     /// The target is sRGB (some material has an sRGB texture).
     srgb: bool,
+    /// Resolve the anti-aliasing samples (off only to time the frame without it).
+    resolve: bool,
 }
 
 fn dispatch<C: Local>(
@@ -377,14 +412,18 @@ fn run<K: QuadKernel, C: Local>(
         cull: opts.cull,
         planes: opts.planes,
     };
-    let (mut frame, resolve_time) = if opts.aa.mode == AaMode::Off {
-        (
-            rasterizer::frame::render_with_progress(&settings, progress, &draws)?,
-            Duration::ZERO,
-        )
+    let (mut frame, resolve_time, render_time, fused) = if opts.aa.mode == AaMode::Off {
+        let f = rasterizer::frame::render_with_progress(&settings, progress, &draws)?;
+        (f, Duration::ZERO, start.elapsed(), false)
     } else {
-        let f = rasterizer::aa::render_aa(&settings, &opts.aa, progress, &draws)?;
-        (f.frame, f.resolve_time)
+        // Transform and shader set-up before the AA pipeline: serial, busy time.
+        let pre = start.elapsed();
+        let f = if job.resolve {
+            rasterizer::aa::render_aa(&settings, &opts.aa, progress, &draws)?
+        } else {
+            rasterizer::aa::render_aa_without_resolve(&settings, &opts.aa, progress, &draws)?
+        };
+        (f.frame, f.resolve_time, pre + f.render_time, f.fused)
     };
     let time = start.elapsed();
     let heat = opts.heatmap.map(|_| {
@@ -405,5 +444,7 @@ fn run<K: QuadKernel, C: Local>(
         heat,
         time,
         resolve_time,
+        render_time,
+        fused,
     })
 }

@@ -994,14 +994,16 @@ pub(crate) struct GridPlan<'a> {
 }
 
 enum PlanKind<'a> {
-    Fixed(fixed::Plan),
+    /// Boxed: the taps' bookkeeping (built once a frame).
+    Fixed(Box<fixed::Plan>),
     Rows(RowPlan<'a>, RowsDecode),
 }
 
 enum RowsDecode {
     I16,
     Bytes,
-    Srgb(SrgbBytes),
+    /// Boxed: the two 1 KiB decode tables.
+    Srgb(Box<SrgbBytes>),
 }
 
 /// Per-thread scratch of [`GridPlan`]'s passes, allocated once per frame and thread.
@@ -1052,12 +1054,14 @@ impl<'a> GridPlan<'a> {
         let rows = |d| PlanKind::Rows(RowPlan::new(tx, k as usize), d);
         let kind = match encoding {
             _ if two_pass => match fixed::Plan::new(tx, ty, k as usize) {
-                Some(p) => PlanKind::Fixed(p),
+                Some(p) => PlanKind::Fixed(Box::new(p)),
                 None => rows(RowsDecode::I16),
             },
             Encoding::Linear if LinearI16::used(ty, k) => rows(RowsDecode::I16),
             Encoding::Linear => rows(RowsDecode::Bytes),
-            Encoding::Srgb => rows(RowsDecode::Srgb(SrgbBytes(Decode::new(Encoding::Srgb)))),
+            Encoding::Srgb => rows(RowsDecode::Srgb(Box::new(SrgbBytes(Decode::new(
+                Encoding::Srgb,
+            ))))),
         };
         Self {
             k: k as usize,
@@ -1150,7 +1154,7 @@ impl<'a> GridPlan<'a> {
             match d {
                 RowsDecode::I16 => rows_piece(row, plan, self.ty, &LinearI16, y0, out, pa, pb),
                 RowsDecode::Bytes => rows_piece(row, plan, self.ty, &LinearBytes, y0, out, pa, pb),
-                RowsDecode::Srgb(s) => rows_piece(row, plan, self.ty, s, y0, out, pa, pb),
+                RowsDecode::Srgb(s) => rows_piece(row, plan, self.ty, &**s, y0, out, pa, pb),
             }
         }
     }

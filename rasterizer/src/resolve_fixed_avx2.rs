@@ -292,8 +292,8 @@ fn vertical_avx2<'p>(pair: &dyn Fn(usize) -> &'p [i32], w: &[i32], out: &mut [[u
             unsafe { _mm256_storeu_si256(d.as_mut_ptr().cast(), b) };
         }
     }
-    for x in 16 * (n / 16)..n {
-        out[x] = std::array::from_fn(|c| {
+    for (x, o) in out.iter_mut().enumerate().skip(16 * (n / 16)) {
+        *o = std::array::from_fn(|c| {
             let sum: i32 = w
                 .iter()
                 .enumerate()
