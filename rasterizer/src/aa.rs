@@ -8,7 +8,9 @@
 //!   lookup (K² per pixel, counted like any other). With the regular grid
 //!   (jitter 0) this is the ordinary rasterizer at K times the size; other
 //!   patterns go through [`crate::multisample`] and shade at the displaced
-//!   sample. The resolve is separable ([`crate::resolve::resolve_grid`]).
+//!   sample. The resolve is separable ([`crate::resolve::resolve_grid`]) and runs
+//!   fused with the rendering, band by band, while the samples are in cache
+//!   ([`crate::fused`]; byte for byte the images of render-then-resolve).
 //! * **MSAA N** keeps the pixel grid: coverage and depth at N standard sample
 //!   positions per pixel, shading once per quad at the pixel centres; the
 //!   shaded colour goes to the pixel's covered samples

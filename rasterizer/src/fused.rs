@@ -28,10 +28,21 @@
 //! After the last band, steps continue until every output row is resolved. Each ring
 //! holds exactly the bands the schedule reads while the next one is written (computed
 //! from the taps, [`Rings::new`]): 2 sample bands for the two-pass resolve (the band
-//! being rendered and the one being filtered, ~4 MB at 4x4 1920 wide) plus 2–3 bands of
-//! filtered pairs (~1 MB each); for the vertical-first resolve the bands spanned by the
-//! widest vertical window plus one. The largest kernel ([`texunit::kernel::MAX_RADIUS`]
-//! = 16 px at K = 8: 256 sample rows each side) needs 10 bands.
+//! being rendered and the one being filtered, ~4 MB at 4x4 1920 wide) plus 3 bands of
+//! filtered pairs (~1 MB each) for every filter up to Lanczos-3; for the vertical-first
+//! resolve the bands spanned by the vertical windows plus the one being rendered (2 for
+//! the box and the tent, 6 for the widest kernel, [`texunit::kernel::MAX_RADIUS`] =
+//! 16 px at K = 8: a 256-row window). Against the 132 MB buffer at 4x4 (0.53 GB at
+//! 8x8) of render-then-resolve, that also saves the page faults of a fresh buffer
+//! each frame.
+//!
+//! # What it saved (measured, README "Anti-aliasing performance")
+//!
+//! The SSAA 4x4 frame got 25–45 % faster (the tiles no longer write 132 MB to
+//! DRAM through freshly faulted pages), the resolve's own work only ~20 %: in cache
+//! the two-pass resolve is bound by its arithmetic (six `vpmaddwd` per output pixel
+//! and sample row for Lanczos-3 at 4x4), not by memory as the 1.3–1.6x 2-thread
+//! scaling of the unfused resolve suggested.
 //!
 //! # Identical images
 //!

@@ -158,6 +158,12 @@ impl HTaps {
     }
 }
 
+/// The most row pairs an output row reads: the widest window is `2·MAX_RADIUS·K + 2`
+/// taps at K = 8 (`AxisTaps` spans the support, plus one for an odd start), i.e.
+/// 130 pairs; [`applies`] checks it (a larger K through [`super::resolve_grid`] takes
+/// the vertical-first passes).
+const MAX_PAIRS: usize = (2 * texunit::kernel::MAX_RADIUS as usize * 8 + 4) / 2 + 2;
+
 /// Vertical taps of every output row as row pairs: pairs `first..first + pairs` (rows
 /// `2m`, `2m + 1`), each pair's two Q15 weights packed in one `i32` (low half: the
 /// even row), the form `vpmaddwd` multiplies a pair-interleaved value by.
@@ -191,6 +197,7 @@ impl VTaps {
             t.off.push(t.packed.len());
             t.pairs.push(padded.len() / 2);
             t.max_pairs = t.max_pairs.max(padded.len() / 2);
+            assert!(t.max_pairs <= MAX_PAIRS, "{} row pairs", t.max_pairs);
             t.packed.extend(
                 padded
                     .chunks_exact(2)
@@ -220,7 +227,12 @@ pub(super) fn available(tx: &AxisTaps, ty: &AxisTaps, k: u32) -> bool {
 
 /// [`available`] without the width rule (the tests run every filter through the path).
 pub(super) fn applies(tx: &AxisTaps, ty: &AxisTaps, k: u32) -> bool {
-    k >= 2 && k % 2 == 0 && LinearI16::fits(tx) && LinearI16::fits(ty) && avx2_detected()
+    k >= 2
+        && k % 2 == 0
+        && LinearI16::fits(tx)
+        && LinearI16::fits(ty)
+        && (ty.width() + 1).div_ceil(2) <= MAX_PAIRS
+        && avx2_detected()
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -286,11 +298,11 @@ pub(super) fn resolve(
                         slots.push(slot);
                     }
                     let pairs = &*pairs;
-                    cpu.vertical(
-                        &|j| &pairs[slots[j] * stride..(slots[j] + 1) * stride],
-                        wp,
-                        orow,
-                    );
+                    let mut refs: [&[i32]; MAX_PAIRS] = [&[]; MAX_PAIRS];
+                    for (r, &slot) in refs.iter_mut().zip(slots.iter()) {
+                        *r = &pairs[slot * stride..(slot + 1) * stride];
+                    }
+                    cpu.vertical(&refs[..slots.len()], wp, orow);
                 }
             },
         );
@@ -419,7 +431,7 @@ impl Plan {
     }
 
     /// The vertical pass of output row `y`: `pair(m)` is the filtered pair `m` of
-    /// [`Self::pairs`]`(y)`.
+    /// [`Self::pairs`]`(y)` (looked up once per pair and row).
     pub(super) fn vertical<'p>(
         &self,
         y: usize,
@@ -427,11 +439,15 @@ impl Plan {
         orow: &mut [[u8; 4]],
     ) {
         let (first, w) = self.vt.taps(y);
+        let mut refs: [&[i32]; MAX_PAIRS] = [&[]; MAX_PAIRS];
+        for (j, r) in refs.iter_mut().take(w.len()).enumerate() {
+            *r = pair(first + j);
+        }
         #[cfg(target_arch = "x86_64")]
-        self.cpu.vertical(&|j| pair(first + j), w, orow);
+        self.cpu.vertical(&refs[..w.len()], w, orow);
         #[cfg(not(target_arch = "x86_64"))]
         {
-            let _ = (first, w, pair, orow);
+            let _ = (refs, orow);
             match self.cpu {}
         }
     }

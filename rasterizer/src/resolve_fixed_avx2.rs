@@ -42,17 +42,12 @@ impl Avx2 {
     }
 
     /// One output row from its row pairs: pair `j` (at least `4·out.len()` values) is
-    /// `pair(j)`, with packed weights `w[j]`. The pairs come through a function so that
+    /// `pairs[j]`, with packed weights `w[j]`. The caller collects the pairs, so that
     /// the ring they live in can be one buffer (the whole-buffer resolve) or a ring of
     /// bands another task is writing one band of (the fused resolve, `crate::fused`).
-    pub(super) fn vertical<'p>(
-        self,
-        pair: &dyn Fn(usize) -> &'p [i32],
-        w: &[i32],
-        out: &mut [[u8; 4]],
-    ) {
+    pub(super) fn vertical(self, pairs: &[&[i32]], w: &[i32], out: &mut [[u8; 4]]) {
         // SAFETY: as in `horizontal`: the token proves AVX2.
-        unsafe { vertical_avx2(pair, w, out) }
+        unsafe { vertical_avx2(pairs, w, out) }
     }
 }
 
@@ -267,16 +262,16 @@ fn horizontal_avx2(
 }
 
 #[target_feature(enable = "avx2")]
-fn vertical_avx2<'p>(pair: &dyn Fn(usize) -> &'p [i32], w: &[i32], out: &mut [[u8; 4]]) {
+fn vertical_avx2(pairs: &[&[i32]], w: &[i32], out: &mut [[u8; 4]]) {
     let n = out.len();
     let half = _mm256_set1_epi32(1 << 20);
     // Pixel order after the two in-lane packs: [0 2 4 6 | 1 3 5 7].
     let order = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);
     for (g, bytes) in out.as_flattened_mut().chunks_exact_mut(64).enumerate() {
         let mut acc = [_mm256_setzero_si256(); 8];
-        for (j, &wj) in w.iter().enumerate() {
+        for (p, &wj) in pairs.iter().zip(w) {
             let at = 64 * g;
-            let src = pair(j)[at..at + 64].chunks_exact(8);
+            let src = p[at..at + 64].chunks_exact(8);
             let wv = _mm256_set1_epi32(wj);
             for (a, s) in acc.iter_mut().zip(src) {
                 let s = load32(s.try_into().expect("8 values"));
@@ -294,11 +289,11 @@ fn vertical_avx2<'p>(pair: &dyn Fn(usize) -> &'p [i32], w: &[i32], out: &mut [[u
     }
     for (x, o) in out.iter_mut().enumerate().skip(16 * (n / 16)) {
         *o = std::array::from_fn(|c| {
-            let sum: i32 = w
+            let sum: i32 = pairs
                 .iter()
-                .enumerate()
-                .map(|(j, &wj)| {
-                    let v = pair(j)[4 * x + c];
+                .zip(w)
+                .map(|(p, &wj)| {
+                    let v = p[4 * x + c];
                     i32::from(v as i16) * i32::from(wj as i16) + (v >> 16) * (wj >> 16)
                 })
                 .sum();
