@@ -10,7 +10,7 @@
 //!   patterns go through [`crate::multisample`] and shade at the displaced
 //!   sample. The resolve is separable ([`crate::resolve::resolve_grid`]) and runs
 //!   fused with the rendering, band by band, while the samples are in cache
-//!   ([`crate::fused`]; byte for byte the images of render-then-resolve).
+//!   (`fused.rs`; byte for byte the images of render-then-resolve).
 //! * **MSAA N** keeps the pixel grid: coverage and depth at N standard sample
 //!   positions per pixel, shading once per quad at the pixel centres; the
 //!   shaded colour goes to the pixel's covered samples
@@ -189,7 +189,7 @@ pub struct AaFrame<L> {
     pub resolve_time: Duration,
     /// Wall time of the whole frame (set-up, samples and resolve).
     pub wall_time: Duration,
-    /// Whether samples and resolve ran fused ([`crate::fused`]: SSAA with one sample
+    /// Whether samples and resolve ran fused (`fused.rs`: SSAA with one sample
     /// per cell, every pattern); then `render_time + resolve_time` is the frame's
     /// busy time over all threads and the resolve's share of it is
     /// `resolve_time / (render_time + resolve_time)`.
@@ -199,7 +199,7 @@ pub struct AaFrame<L> {
 /// Renders `draws` with the anti-aliasing of `aa` and resolves the samples.
 ///
 /// SSAA renders the sample grid band by band and resolves each band's output rows
-/// while its samples are in cache ([`crate::fused`]); the image is byte for byte the
+/// while its samples are in cache (`fused.rs`); the image is byte for byte the
 /// one [`render_ssaa_samples`] + [`resolve_grid`] give (tested).
 ///
 /// # Errors
