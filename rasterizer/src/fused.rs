@@ -18,23 +18,20 @@
 //! Step `s` runs, as one parallel batch (work-stealing over tiles and resolve pieces):
 //!
 //! * the tiles of band `s`;
-//! * two-pass resolve ([`GridPlan::two_pass`]): the horizontal pass of the sample-row
-//!   pairs of band `s − 1` (finished at step `s − 1`) into a ring of filtered pairs,
-//!   and the vertical pass of every output row whose pairs were all filtered by step
-//!   `s − 1`;
-//! * vertical-first resolve: every output row whose sample rows were all rendered by
-//!   step `s − 1`, straight from the sample ring.
+//! * every output row whose sample rows were all rendered by step `s − 1`, straight
+//!   from the sample ring: for the vertical-first resolve in pieces of
+//!   [`ROWS_PER_TASK`] rows; for the two-pass resolve ([`GridPlan::two_pass`]) as one
+//!   task that filters each sample-row pair once, when the first row needing it comes,
+//!   into a ring of filtered pairs carried from step to step ([`PairRing`], in L2),
+//!   then runs the vertical pass.
 //!
-//! After the last band, steps continue until every output row is resolved. Each ring
-//! holds exactly the bands the schedule reads while the next one is written (computed
-//! from the taps, [`Rings::new`]): 2 sample bands for the two-pass resolve (the band
-//! being rendered and the one being filtered, ~4 MB at 4x4 1920 wide) plus 3 bands of
-//! filtered pairs (~1 MB each) for every filter up to Lanczos-3; for the vertical-first
-//! resolve the bands spanned by the vertical windows plus the one being rendered (2 for
-//! the box and the tent, 6 for the widest kernel, [`texunit::kernel::MAX_RADIUS`] =
-//! 16 px at K = 8: a 256-row window). Against the 132 MB buffer at 4x4 (0.53 GB at
-//! 8x8) of render-then-resolve, that also saves the page faults of a fresh buffer
-//! each frame.
+//! After the last band, one more step resolves the last rows. The sample ring holds
+//! exactly the bands the schedule reads while the next one is written (computed from
+//! the taps, [`Rings::new`]): 2 bands (~2 MB each at 4x4 1920 wide) for the box and
+//! the tent, 3 for the filters up to Lanczos-3, 6 for the widest kernel
+//! ([`texunit::kernel::MAX_RADIUS`] = 16 px at K = 8: a 256-row window). Against the
+//! 132 MB buffer at 4x4 (0.53 GB at 8x8) of render-then-resolve, that also saves the
+//! page faults of a fresh buffer each frame.
 //!
 //! # What it saved (measured, README "Anti-aliasing performance")
 //!
@@ -71,11 +68,6 @@ use crate::stats::FrameStats;
 
 /// Rows of a band (one row of tiles).
 const BAND: usize = TILE_SIZE as usize;
-/// Filtered row pairs per band.
-const BAND_PAIRS: usize = BAND / 2;
-/// Sample-row pairs per horizontal-pass task (8 sample rows, ~250 KB at 4x4 1920
-/// wide): 8 tasks per band, enough to balance 2 threads.
-const PAIRS_PER_TASK: usize = 4;
 /// Output rows per resolve task after a band (K = 4: 16 rows ready a band, 4 tasks).
 const ROWS_PER_TASK: usize = 4;
 
@@ -119,62 +111,50 @@ pub(crate) struct Fused<L> {
     pub resolve_busy: Duration,
 }
 
-/// Ring sizes and the step at which each output row is resolved.
+/// The sample ring's size and the step at which each output row is resolved.
 #[derive(Debug, Clone, PartialEq, Eq)]
 struct Rings {
     /// Sample bands in the ring.
     samples: usize,
-    /// Filtered-pair bands in the ring (two-pass only; 0 otherwise).
-    pairs: usize,
     /// `ready[y]`: the step that resolves output row `y` (non-decreasing).
     ready: Vec<usize>,
 }
 
 impl Rings {
-    /// The schedule of the module doc for `h` output rows over `bands` sample bands,
-    /// `reads(y)` the sample rows (vertical-first) or pairs (two-pass) row `y` reads.
-    fn new(
-        two_pass: bool,
-        h: usize,
-        bands: usize,
-        reads: impl Fn(usize) -> std::ops::Range<usize>,
-    ) -> Self {
-        let unit = if two_pass { BAND_PAIRS } else { BAND };
-        // A row is resolved one step after its last band is ready (rendered, or for
-        // the two-pass resolve filtered, one step after being rendered); never
-        // before the row above it, so each step's rows are one contiguous run.
-        let lag = if two_pass { 2 } else { 1 };
+    /// The schedule of the module doc for `h` output rows, `rows(y)` the sample rows
+    /// output row `y` reads.
+    fn new(h: usize, rows: impl Fn(usize) -> std::ops::Range<usize>) -> Self {
+        // A row is resolved one step after its last band is rendered; never before
+        // the row above it, so each step's rows are one contiguous run.
         let mut ready = Vec::with_capacity(h);
         let mut prev = 0;
         for y in 0..h {
-            let r = reads(y);
+            let r = rows(y);
             let last = r.end.max(r.start + 1) - 1;
-            prev = prev.max(last / unit + lag);
+            prev = prev.max(last / BAND + 1);
             ready.push(prev);
         }
-        // The oldest band each step reads, against the newest it writes: the ring
+        // The oldest band each step reads, against the one it renders: the ring
         // holds both and everything between.
-        let mut span = 1;
+        let mut span = 2;
         for (y, &s) in ready.iter().enumerate() {
-            let oldest = reads(y).start / unit;
-            let newest = s - if two_pass { 1 } else { 0 };
-            span = span.max(newest.saturating_sub(oldest) + 1);
+            span = span.max(s.saturating_sub(rows(y).start / BAND) + 1);
         }
-        let _ = bands;
-        if two_pass {
-            Self {
-                samples: 2,
-                pairs: span,
-                ready,
-            }
-        } else {
-            Self {
-                samples: span,
-                pairs: 0,
-                ready,
-            }
+        Self {
+            samples: span,
+            ready,
         }
     }
+}
+
+/// The two-pass resolve's filtered row pairs: a ring of the most pairs one output row
+/// reads (pair `m` in slot `m mod n`, `tags` saying which pair a slot holds), carried
+/// from step to step: ~390 KB for Lanczos-3 at 4x4 1920 wide, so the vertical pass
+/// reads them from L2 (a ring of whole bands of pairs, filtered by parallel tasks,
+/// measured slower: its 3 MB were read back from L3 by every output row).
+struct PairRing {
+    pairs: Vec<i32>,
+    tags: Vec<usize>,
 }
 
 /// One task of a step.
@@ -186,9 +166,14 @@ enum Work<'a> {
         y: u32,
         rows: Vec<&'a mut [[u8; 4]]>,
     },
-    /// Horizontal pass of pairs `m0..` into `dst` (whole pairs).
-    Pairs { m0: usize, dst: &'a mut [i32] },
-    /// Output rows `y0..` into `out` (whole rows).
+    /// Two-pass: output rows `y0..` into `out` (whole rows), filtering the pairs they
+    /// read that `ring` does not hold yet (one such task per step).
+    Pairs {
+        y0: usize,
+        out: &'a mut [[u8; 4]],
+        ring: &'a mut PairRing,
+    },
+    /// Vertical-first: output rows `y0..` into `out` (whole rows).
     Rows { y0: usize, out: &'a mut [[u8; 4]] },
 }
 
@@ -268,13 +253,27 @@ pub(crate) fn run<R: BandRender>(
     let two_pass = plan.two_pass();
     let bands = gh.div_ceil(BAND);
     let tiles_x = gw.div_ceil(BAND);
-    let rings = Rings::new(two_pass, h, bands, |y| plan.reads(y));
+    // The sample rows each output row reads (two-pass: those of its pairs).
+    let rows_of = |y: usize| {
+        let r = plan.reads(y);
+        if two_pass {
+            2 * r.start..2 * r.end
+        } else {
+            r
+        }
+    };
+    let rings = Rings::new(h, rows_of);
     let mut samples = Ring::<[u8; 4]>::new(rings.samples, BAND * gw);
     let pair_len = plan.pair_len();
-    let mut pairs = Ring::<i32>::new(
-        if two_pass && resolve { rings.pairs } else { 0 },
-        BAND_PAIRS * pair_len,
-    );
+    let ring_pairs = if two_pass && resolve {
+        (0..h).map(|y| plan.reads(y).len()).max().unwrap_or(0)
+    } else {
+        0
+    };
+    let mut pair_ring = PairRing {
+        pairs: vec![0; ring_pairs * pair_len],
+        tags: vec![usize::MAX; ring_pairs],
+    };
     let mut pixels = vec![[0u8; 4]; if resolve { w * h } else { 0 }];
     let mut rest: &mut [[u8; 4]] = &mut pixels;
     let threads = rayon::current_num_threads().max(1);
@@ -301,30 +300,24 @@ pub(crate) fn run<R: BandRender>(
         }
         next_row = y1;
         let (band_buf, sview) = samples.split((s < bands).then_some(s));
-        let filter_band = (two_pass && resolve && s >= 1 && s - 1 < bands).then(|| s - 1);
-        let (pair_buf, pview) = pairs.split(filter_band);
         // The step's tasks, each with its own disjoint `&mut` piece.
         let mut items: Vec<Work<'_>> = Vec::with_capacity(tiles_x + 16);
-        if let (Some(buf), Some(m_band)) = (pair_buf, filter_band) {
-            let n_pairs = (gh / 2 - m_band * BAND_PAIRS).min(BAND_PAIRS);
-            for (i, dst) in buf[..n_pairs * pair_len]
-                .chunks_mut(PAIRS_PER_TASK * pair_len)
-                .enumerate()
-            {
-                items.push(Work::Pairs {
-                    m0: m_band * BAND_PAIRS + i * PAIRS_PER_TASK,
-                    dst,
-                });
-            }
-        }
         if y1 > y0 {
             let (out, tail) = std::mem::take(&mut rest).split_at_mut((y1 - y0) * w);
             rest = tail;
-            for (i, out) in out.chunks_mut(ROWS_PER_TASK * w).enumerate() {
-                items.push(Work::Rows {
-                    y0: y0 + i * ROWS_PER_TASK,
+            if two_pass {
+                items.push(Work::Pairs {
+                    y0,
                     out,
+                    ring: &mut pair_ring,
                 });
+            } else {
+                for (i, out) in out.chunks_mut(ROWS_PER_TASK * w).enumerate() {
+                    items.push(Work::Rows {
+                        y0: y0 + i * ROWS_PER_TASK,
+                        out,
+                    });
+                }
             }
         }
         if let Some(buf) = band_buf {
@@ -349,10 +342,6 @@ pub(crate) fn run<R: BandRender>(
         let sample_row = |row: usize| -> &[u8] {
             let b = sview.band(row / BAND);
             b[(row % BAND) * gw..(row % BAND + 1) * gw].as_flattened()
-        };
-        let pair = |m: usize| -> &[i32] {
-            let b = pview.band(m / BAND_PAIRS);
-            &b[(m % BAND_PAIRS) * pair_len..(m % BAND_PAIRS + 1) * pair_len]
         };
         let (st, lo, rb, sb) = items
             .into_par_iter()
@@ -379,16 +368,28 @@ pub(crate) fn run<R: BandRender>(
                         }
                         (st, lo, t.elapsed(), Duration::ZERO)
                     }
-                    Work::Pairs { m0, dst } => {
+                    Work::Pairs { y0, out, ring } => {
                         let gs = gs.as_mut().expect("resolve scratch");
-                        for (j, d) in dst.chunks_exact_mut(pair_len).enumerate() {
-                            let m = m0 + j;
-                            let rows = [sample_row(2 * m), sample_row(2 * m + 1)];
-                            // Prefetch the next pair only inside this band (the next
-                            // band is being rendered).
-                            let ahead = ((2 * m + 2) % BAND != 0 && 2 * m + 3 < gh)
-                                .then(|| [sample_row(2 * m + 2), sample_row(2 * m + 3)]);
-                            plan.horizontal(rows, ahead, gs, d);
+                        let n = ring.tags.len();
+                        for (j, orow) in out.chunks_exact_mut(w).enumerate() {
+                            let y = y0 + j;
+                            for m in plan.reads(y) {
+                                let slot = m % n;
+                                if ring.tags[slot] == m {
+                                    continue;
+                                }
+                                let rows = [sample_row(2 * m), sample_row(2 * m + 1)];
+                                // Prefetch the next pair only inside a rendered band.
+                                let ahead = ((2 * m + 2) % BAND != 0 && 2 * m + 3 < gh)
+                                    .then(|| [sample_row(2 * m + 2), sample_row(2 * m + 3)]);
+                                let dst = &mut ring.pairs[slot * pair_len..(slot + 1) * pair_len];
+                                plan.horizontal(rows, ahead, gs, dst);
+                                ring.tags[slot] = m;
+                            }
+                            let pairs = &ring.pairs;
+                            let pair =
+                                |m: usize| &pairs[(m % n) * pair_len..(m % n + 1) * pair_len];
+                            plan.vertical(y, &pair, orow);
                         }
                         (
                             FrameStats::default(),
@@ -399,13 +400,7 @@ pub(crate) fn run<R: BandRender>(
                     }
                     Work::Rows { y0, out } => {
                         let gs = gs.as_mut().expect("resolve scratch");
-                        if two_pass {
-                            for (j, orow) in out.chunks_exact_mut(w).enumerate() {
-                                plan.vertical(y0 + j, &pair, orow);
-                            }
-                        } else {
-                            plan.rows(&sample_row, y0, out, gs);
-                        }
+                        plan.rows(&sample_row, y0, out, gs);
                         (
                             FrameStats::default(),
                             R::Local::default(),
@@ -544,37 +539,43 @@ mod tests {
         }
     }
 
-    /// The ring sizes of the module doc: two sample bands for the two-pass resolve,
-    /// the vertical window's bands plus one otherwise, up to 10 bands of pairs.
+    /// The ring sizes of the module doc: the bands spanned by the vertical windows
+    /// plus the one being rendered.
     #[test]
     fn ring_sizes_follow_the_support() {
         let rings = |kernel: &Kernel1d, k: u32, enc| {
             let taps = GridTaps::new(kernel, k, 1920, 1080).unwrap();
             let plan = GridPlan::new(&taps, k, enc);
             let (_, h) = plan.size();
-            let r = Rings::new(
-                plan.two_pass(),
-                h,
-                (1080 * k as usize).div_ceil(BAND),
-                |y| plan.reads(y),
-            );
-            (plan.two_pass(), r.samples, r.pairs)
+            let two = plan.two_pass();
+            let r = Rings::new(h, |y| {
+                let r = plan.reads(y);
+                if two {
+                    2 * r.start..2 * r.end
+                } else {
+                    r
+                }
+            });
+            // Every row is resolved after its rows are rendered and while they are
+            // in the ring.
+            for y in 0..h {
+                let p = plan.reads(y);
+                let rows = if two { 2 * p.start..2 * p.end } else { p };
+                assert!((rows.end - 1) / BAND < r.ready[y]);
+                assert!(r.ready[y] - rows.start / BAND < r.samples);
+            }
+            (two, r.samples)
         };
-        let lanczos = Kernel1d::Lanczos { a: 3 };
-        let (two, s, p) = rings(&lanczos, 4, Encoding::Linear);
-        if two {
-            // 24 sample rows (13 pairs) read from at most two pair bands, older than
-            // the one being filtered.
-            assert_eq!((s, p), (2, 3));
-        }
         // Box of ½ at K = 4: each output row's 4 sample rows lie in one band.
         assert_eq!(
             rings(&Kernel1d::Box { radius: 0.5 }, 4, Encoding::Linear),
-            (false, 2, 0)
+            (false, 2)
         );
+        // Lanczos-3 at 4x4: a 24–26-row window over at most two bands.
+        assert_eq!(rings(&Kernel1d::Lanczos { a: 3 }, 4, Encoding::Linear).1, 3);
         // The widest kernel at K = 8, sRGB: a window of 2·16·8 = 256 sample rows
         // spans 5 bands, plus the one being rendered.
-        let (_, s, _) = rings(&Kernel1d::Tent { radius: MAX_RADIUS }, 8, Encoding::Srgb);
+        let (_, s) = rings(&Kernel1d::Tent { radius: MAX_RADIUS }, 8, Encoding::Srgb);
         assert_eq!(s, 6);
     }
 }
