@@ -7,8 +7,8 @@
 //! the sample buffer through DRAM twice (written by the tiles, read by the resolve):
 //! 132 MB at 4x4 and 1920x1080, eight times the 32 MiB L3. The resolve of a real frame
 //! measured 18–20 ms for Lanczos-3 against 14.8 ms on a synthetic, already-mapped
-//! buffer, and 2 threads resolved only 1.3–1.6x faster than one: bound by memory, not
-//! arithmetic. Here the grid is rendered one *band* at a time (one row of
+//! buffer, and 2 threads resolved only 1.3–1.6x faster than one, which suggested a
+//! resolve bound by memory. Here the grid is rendered one *band* at a time (one row of
 //! [`TILE_SIZE`]-row tiles, ~2 MB at 4x4 1920 wide) into a small ring of bands, and
 //! the output rows whose samples are complete are resolved right behind it, while the
 //! samples are in L2/L3.
@@ -35,11 +35,13 @@
 //!
 //! # What it saved (measured, README "Anti-aliasing performance")
 //!
-//! The SSAA 4x4 frame got 25–45 % faster (the tiles no longer write 132 MB to
-//! DRAM through freshly faulted pages), the resolve's own work only ~20 %: in cache
-//! the two-pass resolve is bound by its arithmetic (six `vpmaddwd` per output pixel
-//! and sample row for Lanczos-3 at 4x4), not by memory as the 1.3–1.6x 2-thread
-//! scaling of the unfused resolve suggested.
+//! The SSAA 4x4 frame got 15–45 % faster (loaded sittings; the tiles no longer write
+//! 132 MB to DRAM through freshly faulted pages), the resolve's own work about as much
+//! as before: in cache the two-pass resolve is bound by its own instructions (six
+//! `vpmaddwd` plus loads and adds per output pixel and sample row for Lanczos-3 at
+//! 4x4), not by memory as the 1.3–1.6x 2-thread scaling of the unfused resolve
+//! suggested. A cheaper frame raises the resolve's share: the < 10 % target holds for
+//! the box, tent, Gaussian and Mitchell on `plane` and the box on `sphere` only.
 //!
 //! # Identical images
 //!
@@ -51,8 +53,8 @@
 //! # Time accounting
 //!
 //! The resolve no longer has a wall-clock interval of its own. Each task measures its
-//! own wall time ([`Instant`], ~25 ns a call, one pair per task: ~10k tasks a 4x4
-//! frame, under 0.5 ms); [`Fused::resolve_busy`] sums the resolve tasks' times over all
+//! own wall time ([`Instant`], ~25 ns a call, one pair per task: ~8k tiles and a few
+//! hundred resolve tasks a 4x4 frame, under 0.5 ms); [`Fused::resolve_busy`] sums the resolve tasks' times over all
 //! threads and [`Fused::render_busy`] the tiles'. On an otherwise idle core a task's
 //! wall time is its CPU time; preemption by other processes inflates both sums alike.
 
