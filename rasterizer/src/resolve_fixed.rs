@@ -158,6 +158,12 @@ impl HTaps {
     }
 }
 
+/// The most row pairs an output row reads: the widest window is `2·MAX_RADIUS·K + 2`
+/// taps at K = 8 (`AxisTaps` spans the support, plus one for an odd start), i.e.
+/// 130 pairs; [`applies`] checks it (a larger K through [`super::resolve_grid`] takes
+/// the vertical-first passes).
+const MAX_PAIRS: usize = (2 * texunit::kernel::MAX_RADIUS as usize * 8 + 4) / 2 + 2;
+
 /// Vertical taps of every output row as row pairs: pairs `first..first + pairs` (rows
 /// `2m`, `2m + 1`), each pair's two Q15 weights packed in one `i32` (low half: the
 /// even row), the form `vpmaddwd` multiplies a pair-interleaved value by.
@@ -191,6 +197,7 @@ impl VTaps {
             t.off.push(t.packed.len());
             t.pairs.push(padded.len() / 2);
             t.max_pairs = t.max_pairs.max(padded.len() / 2);
+            assert!(t.max_pairs <= MAX_PAIRS, "{} row pairs", t.max_pairs);
             t.packed.extend(
                 padded
                     .chunks_exact(2)
@@ -220,7 +227,12 @@ pub(super) fn available(tx: &AxisTaps, ty: &AxisTaps, k: u32) -> bool {
 
 /// [`available`] without the width rule (the tests run every filter through the path).
 pub(super) fn applies(tx: &AxisTaps, ty: &AxisTaps, k: u32) -> bool {
-    k >= 2 && k % 2 == 0 && LinearI16::fits(tx) && LinearI16::fits(ty) && avx2_detected()
+    k >= 2
+        && k % 2 == 0
+        && LinearI16::fits(tx)
+        && LinearI16::fits(ty)
+        && (ty.width() + 1).div_ceil(2) <= MAX_PAIRS
+        && avx2_detected()
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -285,7 +297,12 @@ pub(super) fn resolve(
                         }
                         slots.push(slot);
                     }
-                    cpu.vertical(pairs, stride, slots, wp, orow);
+                    let pairs = &*pairs;
+                    let mut refs: [&[i32]; MAX_PAIRS] = [&[]; MAX_PAIRS];
+                    for (r, &slot) in refs.iter_mut().zip(slots.iter()) {
+                        *r = &pairs[slot * stride..(slot + 1) * stride];
+                    }
+                    cpu.vertical(&refs[..slots.len()], wp, orow);
                 }
             },
         );
@@ -339,4 +356,99 @@ pub(super) fn model(buf: &SampleBuffer, k: usize, tx: &AxisTaps, ty: &AxisTaps) 
         }
     }
     out
+}
+
+/// The CPU token of the AVX2 passes; uninhabited where they do not exist, so a
+/// [`Plan`] cannot be made there.
+#[cfg(target_arch = "x86_64")]
+type Cpu = avx2::Avx2;
+#[cfg(not(target_arch = "x86_64"))]
+#[derive(Clone, Copy, Debug)]
+enum Cpu {}
+
+/// The two passes prepared once per frame for the fused render-and-resolve
+/// (`crate::fused`), which runs them band by band: [`Plan::horizontal`] on each
+/// sample-row pair as soon as its band is rendered, [`Plan::vertical`] on each output
+/// row as soon as the pairs it reads are filtered. The sums are those of
+/// [`resolve`], so the images are the same bit for bit (tested against it).
+#[derive(Debug)]
+pub(super) struct Plan {
+    cpu: Cpu,
+    ht: HTaps,
+    vt: VTaps,
+}
+
+impl Plan {
+    /// `None` without AVX2 (check [`available`] first).
+    pub(super) fn new(tx: &AxisTaps, ty: &AxisTaps, k: usize) -> Option<Self> {
+        #[cfg(target_arch = "x86_64")]
+        let cpu = avx2::Avx2::detect()?;
+        #[cfg(not(target_arch = "x86_64"))]
+        let cpu: Cpu = {
+            let _ = (tx, ty, k);
+            return None;
+        };
+        #[allow(unreachable_code)]
+        Some(Self {
+            cpu,
+            ht: HTaps::new(tx, k),
+            vt: VTaps::new(ty),
+        })
+    }
+
+    /// The row pairs output row `y` reads.
+    pub(super) fn pairs(&self, y: usize) -> std::ops::Range<usize> {
+        let (first, w) = self.vt.taps(y);
+        first..first + w.len()
+    }
+
+    /// `i16` scratch values [`Self::horizontal`] needs.
+    pub(super) fn scratch(&self) -> usize {
+        #[cfg(target_arch = "x86_64")]
+        {
+            self.ht.scratch()
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        match self.cpu {}
+    }
+
+    /// The horizontal pass of one pair of sample rows into `dst` (`4·W` values),
+    /// prefetching `ahead`.
+    pub(super) fn horizontal(
+        &self,
+        rows: [&[u8]; 2],
+        ahead: Option<[&[u8]; 2]>,
+        row16: &mut [i16],
+        dst: &mut [i32],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        self.cpu.horizontal(rows, ahead, row16, &self.ht, dst);
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let _ = (rows, ahead, row16, dst);
+            match self.cpu {}
+        }
+    }
+
+    /// The vertical pass of output row `y`: `pair(m)` is the filtered pair `m` of
+    /// [`Self::pairs`]`(y)` (looked up once per pair and row).
+    pub(super) fn vertical<'p>(
+        &self,
+        y: usize,
+        pair: &dyn Fn(usize) -> &'p [i32],
+        orow: &mut [[u8; 4]],
+    ) {
+        let (first, w) = self.vt.taps(y);
+        let mut refs: [&[i32]; MAX_PAIRS] = [&[]; MAX_PAIRS];
+        for (j, r) in refs.iter_mut().take(w.len()).enumerate() {
+            *r = pair(first + j);
+        }
+        #[cfg(target_arch = "x86_64")]
+        self.cpu.vertical(&refs[..w.len()], w, orow);
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let _ = (refs, orow);
+            match self.cpu {}
+        }
+    }
 }
