@@ -38,7 +38,9 @@ pub struct BoundSampler<'a> {
 }
 
 impl<'a> BoundSampler<'a> {
-    /// Binds `sampler` to `tex`. Builds no mip level.
+    /// Binds `sampler` to `tex`: one small allocation (the level views' slots); builds
+    /// no mip level above the sampler's base level. (A fixed array of slots instead
+    /// measured 4 % more instructions per Feline lookup, callgrind on `tu_time`.)
     #[must_use]
     pub fn new(tex: &'a Texture, sampler: &Sampler) -> Self {
         let base = tex.level(sampler.base_level);
