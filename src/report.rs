@@ -73,7 +73,9 @@ pub struct Stats {
     /// Anti-aliasing mode, pattern and resolve filter (`off`, `ssaa4/grid/box`,
     /// `msaa4/mitchell`, ...); [`Stats::new`] says `off`, the caller fills it in.
     pub aa: String,
-    /// Part of `time_ms` spent in the anti-aliasing resolve (0 without AA).
+    /// Time spent in the anti-aliasing resolve (0 without AA): for MSAA part of
+    /// `time_ms`; for SSAA, where the resolve runs in tasks beside the tiles (fused),
+    /// the time inside its tasks summed over the threads, not a part of the wall time.
     /// With AA, `pixels_covered`, `pixels_written` count samples.
     pub resolve_ms: f64,
 }

@@ -663,8 +663,9 @@ fn the_cli_rejects_bad_aa_options_with_exit_code_2() {
 
 /// `render_aa` renders SSAA band by band and resolves behind the bands; the image
 /// must be byte for byte the unfused one (the whole sample buffer, then
-/// `resolve_grid`), with the same counters, for every filter, K, pattern, encoding,
-/// odd sizes whose bands do not divide the grid, and 1 or 2 threads.
+/// `resolve_grid`), with the same counters: seven filters, K = 1, 2, 3, 4, 8, every
+/// pattern (the regular grid, jitter 0.5 and 1, rotated, Sobol where K allows), both
+/// encodings, odd sizes whose bands do not divide the grid, and 1 or 2 threads.
 #[test]
 fn fused_ssaa_is_byte_identical_to_render_then_resolve() {
     use rasterizer::resolve::resolve_grid;
@@ -705,6 +706,8 @@ fn fused_ssaa_is_byte_identical_to_render_then_resolve() {
     let patterns = [
         SamplePattern::Grid { jitter: 0.0 },
         SamplePattern::Grid { jitter: 0.5 },
+        SamplePattern::Grid { jitter: 1.0 },
+        SamplePattern::Rotated,
         SamplePattern::Sobol,
     ];
     for threads in [1, 2] {

@@ -216,7 +216,8 @@ pub fn render_aa<S: QuadShader<N>, const N: usize>(
 
 /// [`render_aa`] without the resolve work, for timing what the resolve adds: the
 /// same pipeline (for SSAA the same bands and ring) with every resolve task left
-/// out. The image is blank (zeros); the counters are those of [`render_aa`].
+/// out. For SSAA the image is blank (zeros; without AA the frame is rendered as usual);
+/// the counters are those of [`render_aa`].
 ///
 /// # Errors
 /// As [`render_aa`].

@@ -5,7 +5,7 @@
 //!
 //! Rendering the whole `K·W × K·H` sample grid and resolving it afterwards streams
 //! the sample buffer through DRAM twice (written by the tiles, read by the resolve):
-//! 132 MB at 4x4 and 1920x1080, eight times the 32 MiB L3. The resolve of a real frame
+//! 132 MB at 4x4 and 1920x1080 (four times the 32 MiB L3; 264 MB of traffic a frame). The resolve of a real frame
 //! measured 18–20 ms for Lanczos-3 against 14.8 ms on a synthetic, already-mapped
 //! buffer, and 2 threads resolved only 1.3–1.6x faster than one, which suggested a
 //! resolve bound by memory. Here the grid is rendered one *band* at a time (one row of
@@ -27,8 +27,9 @@
 //!
 //! After the last band, one more step resolves the last rows. The sample ring holds
 //! exactly the bands the schedule reads while the next one is written (computed from
-//! the taps, [`Rings::new`]): 2 bands (~2 MB each at 4x4 1920 wide) for the box and
-//! the tent, 3 for the filters up to Lanczos-3, 6 for the widest kernel
+//! the taps, [`Rings::new`]): 2 bands (~2 MB each at 4x4 1920 wide) for the box at
+//! K = 1, 2, 4, 8, 3 for the box at odd K, the tent and the filters up to Lanczos-3,
+//! 6 for the widest kernel
 //! ([`texunit::kernel::MAX_RADIUS`] = 16 px at K = 8: a 256-row window). Against the
 //! 132 MB buffer at 4x4 (0.53 GB at 8x8) of render-then-resolve, that also saves the
 //! page faults of a fresh buffer each frame.
@@ -40,8 +41,9 @@
 //! as before: in cache the two-pass resolve is bound by its own instructions (six
 //! `vpmaddwd` plus loads and adds per output pixel and sample row for Lanczos-3 at
 //! 4x4), not by memory as the 1.3–1.6x 2-thread scaling of the unfused resolve
-//! suggested. A cheaper frame raises the resolve's share: the < 10 % target holds for
-//! the box, tent, Gaussian and Mitchell on `plane` and the box on `sphere` only.
+//! suggested. A cheaper frame raises the resolve's share: on merged main (README, the
+//! 17:05 UTC sittings) the < 10 % target holds for the box on both scenes and the tent
+//! and Gaussian on `plane` only.
 //!
 //! # Identical images
 //!
@@ -101,7 +103,7 @@ pub(crate) trait BandRender: Sync {
 /// What [`run`] returns.
 #[derive(Debug)]
 pub(crate) struct Fused<L> {
-    /// The resolved image, row-major (zeros if the resolve was skipped).
+    /// The resolved image, row-major (empty if the resolve was skipped).
     pub pixels: Vec<[u8; 4]>,
     /// Merged tile statistics.
     pub stats: FrameStats,

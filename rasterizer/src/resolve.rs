@@ -1124,6 +1124,8 @@ impl<'a> GridPlan<'a> {
     ) {
         if let PlanKind::Fixed(p) = &self.kind {
             p.horizontal(rows, ahead, &mut scratch.row16, dst);
+        } else {
+            debug_assert!(false, "horizontal pass on a vertical-first plan");
         }
     }
 
@@ -1137,6 +1139,8 @@ impl<'a> GridPlan<'a> {
     ) {
         if let PlanKind::Fixed(p) = &self.kind {
             p.vertical(y, pair, orow);
+        } else {
+            debug_assert!(false, "two-pass vertical pass on a vertical-first plan");
         }
     }
 
@@ -1156,6 +1160,8 @@ impl<'a> GridPlan<'a> {
                 RowsDecode::Bytes => rows_piece(row, plan, self.ty, &LinearBytes, y0, out, pa, pb),
                 RowsDecode::Srgb(s) => rows_piece(row, plan, self.ty, &**s, y0, out, pa, pb),
             }
+        } else {
+            debug_assert!(false, "vertical-first rows on a two-pass plan");
         }
     }
 }

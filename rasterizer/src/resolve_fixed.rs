@@ -160,7 +160,7 @@ impl HTaps {
 
 /// The most row pairs an output row reads: the widest window is `2·MAX_RADIUS·K + 2`
 /// taps at K = 8 (`AxisTaps` spans the support, plus one for an odd start), i.e.
-/// 130 pairs; [`applies`] checks it (a larger K through [`super::resolve_grid`] takes
+/// 130 pairs, with 2 to spare (132); [`applies`] checks it (a larger K through [`super::resolve_grid`] takes
 /// the vertical-first passes).
 const MAX_PAIRS: usize = (2 * texunit::kernel::MAX_RADIUS as usize * 8 + 4) / 2 + 2;
 
