@@ -42,7 +42,7 @@
 //! `vpmaddwd` plus loads and adds per output pixel and sample row for Lanczos-3 at
 //! 4x4), not by memory as the 1.3–1.6x 2-thread scaling of the unfused resolve
 //! suggested. A cheaper frame raises the resolve's share: on merged main (README, the
-//! 17:05 UTC sittings) the < 10 % target holds for the box on both scenes and the tent
+//! 17:05–17:30 UTC sittings) the < 10 % target holds for the box on both scenes and the tent
 //! and Gaussian on `plane` only.
 //!
 //! # Identical images
