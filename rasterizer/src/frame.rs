@@ -129,43 +129,34 @@ pub fn render_with_progress<S: QuadShader<N>, const N: usize>(
     progress: Option<&AtomicUsize>,
     draws: &[Draw<'_, S, N>],
 ) -> Result<Frame<S::Local>, FrameError> {
-    let (width, height) = (settings.width, settings.height);
-    check_size(width, height)?;
-    let mut stats = FrameStats::default();
-    let (tris, owner) = setup_draws(settings, draws, &mut stats, 0)?;
-    let mut bins = Bins::new(width, height);
-    for (i, t) in tris.iter().enumerate() {
-        stats.bin_entries += bins.insert(i as u32, t);
-    }
-    // Zeroed (lazily mapped) memory; every tile writes its own rows, clear colour
-    // included, so the clear runs in parallel and touches each pixel once.
-    let mut image = Target::new(width, height, [0; 4]);
-    let slots = image.tile_slots();
-    let tiles_x = bins.tiles_x as usize;
-    let ctx = TileContext {
-        tris: &tris,
-        owner: &owner,
-        draws,
-        settings,
-    };
-    let (tile_stats, local) = slots
-        .into_par_iter()
-        .enumerate()
-        .map_init(new_scratch, |scratch, (i, mut slot)| {
-            debug_assert_eq!(
-                i,
-                (slot.y / TILE_SIZE) as usize * tiles_x + (slot.x / TILE_SIZE) as usize
+    let (mut stats, (image, (tile_stats, local))) = with_grid_tiles(settings, draws, |tiles| {
+        // Zeroed (lazily mapped) memory; every tile writes its own rows, clear colour
+        // included, so the clear runs in parallel and touches each pixel once.
+        let mut image = Target::new(settings.width, settings.height, [0; 4]);
+        let tiles_x = tiles.bins.tiles_x as usize;
+        let r = image
+            .tile_slots()
+            .into_par_iter()
+            .enumerate()
+            .map_init(new_scratch, |scratch, (i, mut slot)| {
+                debug_assert_eq!(
+                    i,
+                    (slot.y / TILE_SIZE) as usize * tiles_x + (slot.x / TILE_SIZE) as usize
+                );
+                let r = tiles
+                    .ctx
+                    .render_tile(&tiles.bins.bins[i], &mut slot, scratch);
+                if let Some(p) = progress {
+                    p.fetch_add(1, Ordering::Relaxed);
+                }
+                r
+            })
+            .reduce(
+                || (FrameStats::default(), S::Local::default()),
+                merge_tile_results::<S, N>,
             );
-            let r = ctx.render_tile(&bins.bins[i], &mut slot, scratch);
-            if let Some(p) = progress {
-                p.fetch_add(1, Ordering::Relaxed);
-            }
-            r
-        })
-        .reduce(
-            || (FrameStats::default(), S::Local::default()),
-            merge_tile_results::<S, N>,
-        );
+        (image, r)
+    })?;
     stats.add_tile(&tile_stats);
     Ok(Frame {
         image,

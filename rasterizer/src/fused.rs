@@ -497,19 +497,11 @@ mod tests {
     /// encodings, 1 and 2 threads.
     #[test]
     fn fused_noise_equals_render_then_resolve() {
-        let kernels = [
-            Kernel1d::Box { radius: 0.5 },
-            Kernel1d::Tent { radius: 1.0 },
-            Kernel1d::Gaussian {
-                sigma: 0.5,
-                radius: 1.5,
-            },
-            Kernel1d::mitchell_default(),
-            Kernel1d::catmull_rom(),
-            Kernel1d::Lanczos { a: 3 },
+        let mut kernels = crate::resolve::tests::kernels();
+        kernels.extend([
             Kernel1d::Box { radius: 3.3 },
             Kernel1d::Tent { radius: MAX_RADIUS },
-        ];
+        ]);
         let sizes = [(1, 1), (7, 5), (37, 29), (45, 70)];
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new()

@@ -75,48 +75,30 @@ fn render_with<S: QuadShader<N>, P: SampleOffsets, const N: usize, const AT_SAMP
     draws: &[Draw<'_, S, N>],
 ) -> Result<SampleFrame<S::Local>, FrameError> {
     let (width, height) = (settings.width, settings.height);
-    check_size(width, height)?;
     let m = offsets.count().clamp(1, MAX_CELL_SAMPLES);
-    let margin = offsets.max_offset();
-    let mut stats = FrameStats::default();
-    let (exact, owner) = setup_draws(settings, draws, &mut stats, margin)?;
-    let dilated: Vec<Triangle<N>> = exact.iter().map(|t| t.dilated(margin)).collect();
-    let mut bins = Bins::new(width, height);
-    for (i, t) in dilated.iter().enumerate() {
-        stats.bin_entries += bins.insert(i as u32, t);
-    }
-    let mut data = vec![[0u8; 4]; width as usize * height as usize * m];
-    let slots = tile_slots(&mut data, width as usize, m);
-    let ctx = Ctx::<'_, '_, S, P, N, AT_SAMPLE> {
-        exact: &exact,
-        dilated: &dilated,
-        owner: &owner,
-        draws,
-        settings,
-        offsets,
-        m,
-    };
-    let cells = (TILE_SIZE * TILE_SIZE) as usize * m;
-    let (tile_stats, local) = slots
-        .into_par_iter()
-        .enumerate()
-        .map_init(
-            || Scratch {
-                depth: vec![0.0; cells],
-                color: vec![[0; 4]; cells],
-            },
-            |scratch, (i, mut slot)| {
-                let r = ctx.tile(&bins.bins[i], &mut slot, scratch);
-                if let Some(p) = progress {
-                    p.fetch_add(1, Ordering::Relaxed);
-                }
-                r
-            },
-        )
-        .reduce(
-            || (FrameStats::default(), S::Local::default()),
-            merge_tile_results::<S, N>,
-        );
+    let (mut stats, (data, (tile_stats, local))) =
+        with_binned::<S, P, N, AT_SAMPLE, _>(settings, offsets, m, draws, |ctx, bins| {
+            let mut data = vec![[0u8; 4]; width as usize * height as usize * m];
+            let slots = tile_slots(&mut data, width as usize, m);
+            let r = slots
+                .into_par_iter()
+                .enumerate()
+                .map_init(
+                    || Scratch::new(m),
+                    |scratch, (i, mut slot)| {
+                        let r = ctx.tile(&bins.bins[i], &mut slot, scratch);
+                        if let Some(p) = progress {
+                            p.fetch_add(1, Ordering::Relaxed);
+                        }
+                        r
+                    },
+                )
+                .reduce(
+                    || (FrameStats::default(), S::Local::default()),
+                    merge_tile_results::<S, N>,
+                );
+            (data, r)
+        })?;
     stats.add_tile(&tile_stats);
     let samples = SampleBuffer::from_vec(width, height, m, data).ok_or(FrameError::BadSize {
         width,
@@ -132,23 +114,19 @@ fn render_with<S: QuadShader<N>, P: SampleOffsets, const N: usize, const AT_SAMP
 
 /// The tiles of one SSAA frame at displaced samples (one sample per cell), set up
 /// and binned, rendered one at a time by the fused pipeline ([`crate::fused`]).
-pub(crate) struct SampleTiles<'a, 'd, S, P, const N: usize> {
-    ctx: Ctx<'a, 'd, S, P, N, true>,
-    bins: &'a Bins,
+pub(crate) struct SampleTiles<'c, 'a, 'd, S, P, const N: usize> {
+    ctx: &'c Ctx<'a, 'd, S, P, N, true>,
+    bins: &'c Bins,
 }
 
 impl<S: QuadShader<N>, P: SampleOffsets, const N: usize> crate::fused::BandRender
-    for SampleTiles<'_, '_, S, P, N>
+    for SampleTiles<'_, '_, '_, S, P, N>
 {
     type Local = S::Local;
     type Scratch = Scratch;
 
     fn scratch(&self) -> Scratch {
-        let cells = (TILE_SIZE * TILE_SIZE) as usize;
-        Scratch {
-            depth: vec![0.0; cells],
-            color: vec![[0; 4]; cells],
-        }
+        Scratch::new(1)
     }
 
     fn tile(
@@ -179,10 +157,26 @@ pub(crate) fn with_sample_tiles<S: QuadShader<N>, const N: usize, T>(
     settings: &RenderSettings,
     offsets: &GridOffsets,
     draws: &[Draw<'_, S, N>],
-    f: impl FnOnce(&SampleTiles<'_, '_, S, GridOffsets, N>) -> T,
+    f: impl FnOnce(&SampleTiles<'_, '_, '_, S, GridOffsets, N>) -> T,
+) -> Result<(FrameStats, T), FrameError> {
+    debug_assert_eq!(offsets.count(), 1);
+    with_binned::<S, GridOffsets, N, true, _>(settings, offsets, 1, draws, |ctx, bins| {
+        f(&SampleTiles { ctx, bins })
+    })
+}
+
+/// Checks the size, sets up `draws` with bounding boxes grown by the offsets' reach
+/// (the exact triangles shade, the dilated ones are binned), bins them, and hands
+/// the frame's context (`m` samples per cell) and bins to `f`. Returns the set-up
+/// statistics (tile counters are `f`'s to add) and `f`'s result.
+fn with_binned<S: QuadShader<N>, P: SampleOffsets, const N: usize, const AT_SAMPLE: bool, T>(
+    settings: &RenderSettings,
+    offsets: &P,
+    m: usize,
+    draws: &[Draw<'_, S, N>],
+    f: impl FnOnce(&Ctx<'_, '_, S, P, N, AT_SAMPLE>, &Bins) -> T,
 ) -> Result<(FrameStats, T), FrameError> {
     check_size(settings.width, settings.height)?;
-    debug_assert_eq!(offsets.count(), 1);
     let margin = offsets.max_offset();
     let mut stats = FrameStats::default();
     let (exact, owner) = setup_draws(settings, draws, &mut stats, margin)?;
@@ -191,19 +185,16 @@ pub(crate) fn with_sample_tiles<S: QuadShader<N>, const N: usize, T>(
     for (i, t) in dilated.iter().enumerate() {
         stats.bin_entries += bins.insert(i as u32, t);
     }
-    let tiles = SampleTiles {
-        ctx: Ctx {
-            exact: &exact,
-            dilated: &dilated,
-            owner: &owner,
-            draws,
-            settings,
-            offsets,
-            m: 1,
-        },
-        bins: &bins,
+    let ctx = Ctx {
+        exact: &exact,
+        dilated: &dilated,
+        owner: &owner,
+        draws,
+        settings,
+        offsets,
+        m,
     };
-    let out = f(&tiles);
+    let out = f(&ctx, &bins);
     Ok((stats, out))
 }
 
@@ -242,6 +233,17 @@ fn tile_slots(data: &mut [[u8; 4]], width: usize, m: usize) -> Vec<Slot<'_>> {
 pub(crate) struct Scratch {
     depth: Vec<f32>,
     color: Vec<[u8; 4]>,
+}
+
+impl Scratch {
+    /// Scratch for one tile of `m` samples per cell.
+    fn new(m: usize) -> Self {
+        let cells = (TILE_SIZE * TILE_SIZE) as usize * m;
+        Self {
+            depth: vec![0.0; cells],
+            color: vec![[0; 4]; cells],
+        }
+    }
 }
 
 struct Ctx<'a, 'd, S, P, const N: usize, const AT_SAMPLE: bool> {

@@ -1464,10 +1464,11 @@ fn msaa_rows<D: RowDecode>(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn kernels() -> Vec<Kernel1d> {
+    /// The resolve filters the tests run (the fused pipeline's tests too).
+    pub(crate) fn kernels() -> Vec<Kernel1d> {
         vec![
             Kernel1d::Box { radius: 0.5 },
             Kernel1d::Box { radius: 1.25 },

@@ -15,13 +15,13 @@
 
 use std::sync::OnceLock;
 
-use glam::Vec4;
+use glam::{Vec2, Vec4};
 
 use crate::counters::Counters;
 use crate::filter::texel4::{LevelView, TapParams};
 use crate::filter::{Footprint, QuadKernel};
 use crate::lod::Jacobian;
-use crate::quad::{QuadCoords, ALL_LANES, LANE_BL, LANE_TL, LANE_TR};
+use crate::quad::{QuadCoords, ALL_LANES};
 use crate::sampler::{Pipeline, Sampler};
 use crate::texture::Texture;
 
@@ -95,12 +95,14 @@ impl<'a> BoundSampler<'a> {
     #[inline]
     #[must_use]
     pub fn jacobian(&self, q: &QuadCoords) -> Jacobian {
-        Jacobian::from_gradients(
-            [q.s[LANE_TR] - q.s[LANE_TL], q.t[LANE_TR] - q.t[LANE_TL]],
-            [q.s[LANE_BL] - q.s[LANE_TL], q.t[LANE_BL] - q.t[LANE_TL]],
-            self.base_size.0,
-            self.base_size.1,
-        )
+        Jacobian::coarse(q, self.base_size.0, self.base_size.1)
+    }
+
+    /// Texel-space vector `v` (base-level texels) in normalized coordinates.
+    #[inline]
+    #[must_use]
+    pub(crate) fn to_normalized(&self, v: Vec2) -> Vec2 {
+        v / Vec2::new(self.base_size.0, self.base_size.1)
     }
 
     /// The explicit-gradient Jacobian: `ddx = d(s, t)/dx`, `ddy = d(s, t)/dy`.

@@ -85,18 +85,13 @@ impl Jacobian {
     #[inline]
     #[must_use]
     pub fn rho(&self, formula: LodFormula) -> f32 {
-        let (a, b, c, d) = (self.ux, self.vx, self.uy, self.vy);
-        if formula == LodFormula::Length
-            && a.is_finite()
-            && b.is_finite()
-            && c.is_finite()
-            && d.is_finite()
-        {
-            // `max(hypot(a, b), hypot(c, d))` with one root: the square root and the
-            // rounding to `f32` are monotonic, so the larger of the two rounded roots is
-            // the rounded root of the larger sum (bit-identical, tested).
-            let (a, b, c, d) = (f64::from(a), f64::from(b), f64::from(c), f64::from(d));
-            return (a * a + b * b).max(c * c + d * d).sqrt() as f32;
+        if formula == LodFormula::Length {
+            if let Some(m) = self.larger_length_sq() {
+                // `max(hypot(a, b), hypot(c, d))` with one root: the square root and the
+                // rounding to `f32` are monotonic, so the larger of the two rounded roots
+                // is the rounded root of the larger sum (bit-identical, tested).
+                return m.sqrt() as f32;
+            }
         }
         let (x, y) = self.scale_factors(formula);
         x.max(y)
@@ -111,22 +106,26 @@ impl Jacobian {
     #[inline]
     #[must_use]
     pub fn lambda(&self, formula: LodFormula) -> f32 {
-        let (a, b, c, d) = (self.ux, self.vx, self.uy, self.vy);
-        if formula == LodFormula::Length
-            && a.is_finite()
-            && b.is_finite()
-            && c.is_finite()
-            && d.is_finite()
-        {
-            let (a, b, c, d) = (f64::from(a), f64::from(b), f64::from(c), f64::from(d));
+        if formula == LodFormula::Length {
             // Squares of `f32` values are exact and normal in `f64` (at least 2^-298):
             // only an all-zero Jacobian reaches `log2(0)`.
-            let m = (a * a + b * b).max(c * c + d * d);
-            if m > 0.0 {
+            if let Some(m) = self.larger_length_sq().filter(|&m| m > 0.0) {
                 return (0.5 * log2_f64(m)) as f32;
             }
         }
         self.rho(formula).log2()
+    }
+
+    /// `max(ux² + vx², uy² + vy²)` in `f64` (the squares exact) when all four
+    /// derivatives are finite: the `Length` formula's `rho²`, shared by [`Self::rho`]
+    /// and [`Self::lambda`].
+    #[inline(always)]
+    fn larger_length_sq(&self) -> Option<f64> {
+        let (a, b, c, d) = (self.ux, self.vx, self.uy, self.vy);
+        (a.is_finite() && b.is_finite() && c.is_finite() && d.is_finite()).then(|| {
+            let (a, b, c, d) = (f64::from(a), f64::from(b), f64::from(c), f64::from(d));
+            (a * a + b * b).max(c * c + d * d)
+        })
     }
 
     /// The footprint ellipse (singular values in `f64`, so a nearly singular Jacobian

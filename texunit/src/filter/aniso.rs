@@ -4,26 +4,18 @@
 //! `lambda = log2(rho_max / eta)` with the sampler's mipmap mode (trilinear probes for
 //! `LINEAR`).
 
-use glam::{Vec2, Vec4};
+use glam::Vec4;
 
 use crate::bound::BoundSampler;
 use crate::counters::Counters;
 use crate::filter::mipmap::{levels_for, LevelTaps, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
 use crate::lod::anisotropy;
-use crate::sampler::{Pipeline, Sampler};
-use crate::texture::Texture;
+use crate::sampler::Pipeline;
 
 /// The spec-style anisotropic kernel ([`Pipeline::Aniso`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct AnisoKernel;
-
-/// Texel-space vector `v` (base-level texels) in normalized coordinates.
-#[inline]
-pub(crate) fn to_normalized(tex: &Texture, sampler: &Sampler, v: Vec2) -> Vec2 {
-    let base = tex.level(sampler.base_level);
-    v / Vec2::new(base.axis_s().size_f32(), base.axis_t().size_f32())
-}
 
 impl QuadKernel for AnisoKernel {
     const PIPELINE: Pipeline = Pipeline::Aniso;
@@ -48,7 +40,7 @@ impl QuadKernel for AnisoKernel {
         if n == 1 {
             return levels.sample4(sampler, s, t, mask, c);
         }
-        let axis = to_normalized(tex, sampler, a.axis);
+        let axis = bs.to_normalized(a.axis);
         // Box weights: a sum of N equal f32 values is exact in f64, so a constant
         // stays exact.
         let offsets = (1..=n).map(|i| (i as f32 / (n + 1) as f32 - 0.5, 1.0));

@@ -1044,32 +1044,12 @@ mod tests {
         let (mut simd_n, mut port_n) = (0u64, 0u64);
         repeat8_cases(|tex, smp, s, t, j| {
             let fp = Footprint::Jacobian(*j);
+            let bs = BoundSampler::new(tex, smp);
             let (mut c1, mut c2) = (FetchCounters::default(), FetchCounters::default());
             let mut c3 = FetchCounters::default();
-            let a = sample4_with::<true, false, _>(
-                &BoundSampler::new(tex, smp),
-                s,
-                t,
-                &fp,
-                0b1111,
-                &mut c1,
-            );
-            let b = sample4_with::<false, false, _>(
-                &BoundSampler::new(tex, smp),
-                s,
-                t,
-                &fp,
-                0b1111,
-                &mut c2,
-            );
-            let v = sample4_with::<true, true, _>(
-                &BoundSampler::new(tex, smp),
-                s,
-                t,
-                &fp,
-                0b1111,
-                &mut c3,
-            );
+            let a = sample4_with::<true, false, _>(&bs, s, t, &fp, 0b1111, &mut c1);
+            let b = sample4_with::<false, false, _>(&bs, s, t, &fp, 0b1111, &mut c2);
+            let v = sample4_with::<true, true, _>(&bs, s, t, &fp, 0b1111, &mut c3);
             assert_eq!(c1, c2);
             simd_n += c3.texel_fetches;
             port_n += c2.texel_fetches;
@@ -1113,22 +1093,9 @@ mod tests {
             k += 1;
             let tex = &flat[k as usize % 2];
             let fp = Footprint::Jacobian(*j);
-            let a = sample4_with::<true, true, _>(
-                &BoundSampler::new(tex, smp),
-                s,
-                t,
-                &fp,
-                0b1111,
-                &mut NoCounters,
-            );
-            let b = sample4_with::<false, false, _>(
-                &BoundSampler::new(tex, smp),
-                s,
-                t,
-                &fp,
-                0b1111,
-                &mut NoCounters,
-            );
+            let bs = BoundSampler::new(tex, smp);
+            let a = sample4_with::<true, true, _>(&bs, s, t, &fp, 0b1111, &mut NoCounters);
+            let b = sample4_with::<false, false, _>(&bs, s, t, &fp, 0b1111, &mut NoCounters);
             assert_eq!(a, [want; 4]);
             assert_eq!(b, [want; 4]);
         });

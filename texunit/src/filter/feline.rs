@@ -18,7 +18,6 @@ use glam::Vec4;
 
 use crate::bound::BoundSampler;
 use crate::counters::Counters;
-use crate::filter::aniso::to_normalized;
 use crate::filter::mipmap::{levels_for, LevelTaps, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
 use crate::lod::{Ellipse, Jacobian};
@@ -149,7 +148,7 @@ impl QuadKernel for FelineKernel {
         if n == 1 {
             return levels.sample4(sampler, s, t, mask, c);
         }
-        let dir = to_normalized(tex, sampler, e.dir);
+        let dir = bs.to_normalized(e.dir);
         let mut weights = [0.0f64; MAX_PROBES];
         let n_us = n as usize;
         let total = gaussian_weights(&plan, &mut weights[..n_us]);

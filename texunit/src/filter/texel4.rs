@@ -628,36 +628,49 @@ mod tests {
     #[test]
     fn vector_taps_equal_the_portable_path_bit_for_bit() {
         let mut next = xorshift(0x9e37_79b9);
-        for (w, h) in [(16u32, 8u32), (7, 5), (1, 1), (64, 1), (3, 32)] {
+        let sizes = [(16, 8), (7, 5), (1, 1), (64, 1), (3, 32)];
+        for_each_case(&sizes, Sampler::bilinear, |tex, smp, p| {
+            let view = LevelView::of(tex.base(), 0, p);
+            let (wrap, bits) = (smp.wrap_s, smp.sub_texel_bits);
+            for _ in 0..2000 {
+                let (s, t, mask) = random_lanes(&mut next);
+                let (mut c1, mut c2) = (FetchCounters::default(), FetchCounters::default());
+                let fast = linear4_quad(&view, p, smp, (s, t, mask), &mut c1);
+                let port = linear4_portable(&view, p, smp, (s, t, mask), &mut c2);
+                assert_eq!(fast.to_lanes(mask), port.to_lanes(mask), "{s} {t} {wrap:?}");
+                assert_eq!(c1, c2);
+                let near = nearest4_quad(&view, p, smp, (s, t, mask), &mut c1);
+                for i in 0..4 {
+                    if mask >> i & 1 == 1 && wrap != Wrap::MirroredRepeat {
+                        let want = NearestKernel::sample(tex, wrap, wrap, bits, s[i], t[i]);
+                        assert_eq!(near.to_lanes(mask)[i], want, "{} {}", s[i], t[i]);
+                    }
+                }
+                assert_eq!(
+                    c1.texel_fetches,
+                    c2.texel_fetches + u64::from(mask.count_ones())
+                );
+            }
+        });
+    }
+
+    /// Runs `f(texture, sampler, its tap constants)` over pattern textures of `sizes`,
+    /// the wraps `Repeat`, `ClampToEdge`, `MirroredRepeat` and sub-texel bits 0, 3, 8
+    /// of the sampler `base(wrap)`.
+    fn for_each_case(
+        sizes: &[(u32, u32)],
+        base: fn(Wrap) -> Sampler,
+        mut f: impl FnMut(&Texture, &Sampler, &TapParams),
+    ) {
+        for &(w, h) in sizes {
             let tex = pattern(w, h);
             for wrap in [Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat] {
                 for bits in [0u8, 3, 8] {
                     let smp = Sampler {
                         sub_texel_bits: bits,
-                        ..Sampler::bilinear(wrap)
+                        ..base(wrap)
                     };
-                    let p = TapParams::new(&smp);
-                    let view = LevelView::of(tex.base(), 0, &p);
-                    for _ in 0..2000 {
-                        let (s, t, mask) = random_lanes(&mut next);
-                        let (mut c1, mut c2) = (FetchCounters::default(), FetchCounters::default());
-                        let fast = linear4_quad(&view, &p, &smp, (s, t, mask), &mut c1);
-                        let port = linear4_portable(&view, &p, &smp, (s, t, mask), &mut c2);
-                        assert_eq!(fast.to_lanes(mask), port.to_lanes(mask), "{s} {t} {wrap:?}");
-                        assert_eq!(c1, c2);
-                        let near = nearest4_quad(&view, &p, &smp, (s, t, mask), &mut c1);
-                        for i in 0..4 {
-                            if mask >> i & 1 == 1 && wrap != Wrap::MirroredRepeat {
-                                let want =
-                                    NearestKernel::sample(&tex, wrap, wrap, bits, s[i], t[i]);
-                                assert_eq!(near.to_lanes(mask)[i], want, "{} {}", s[i], t[i]);
-                            }
-                        }
-                        assert_eq!(
-                            c1.texel_fetches,
-                            c2.texel_fetches + u64::from(mask.count_ones())
-                        );
-                    }
+                    f(&tex, &smp, &TapParams::new(&smp));
                 }
             }
         }
@@ -692,39 +705,31 @@ mod tests {
     #[test]
     fn two_level_taps_equal_two_single_level_taps() {
         let mut next = xorshift(0x2545_f491);
-        for (w, h) in [(16u32, 8u32), (7, 5), (64, 2), (3, 32), (2, 2)] {
-            let tex = pattern(w, h);
-            for wrap in [Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat] {
-                for bits in [0u8, 3, 8] {
-                    let smp = Sampler {
-                        sub_texel_bits: bits,
-                        ..Sampler::trilinear(wrap)
-                    };
-                    let p = TapParams::new(&smp);
-                    let (lo, hi) = (LevelView::new(&tex, 0, &p), LevelView::new(&tex, 1, &p));
-                    for _ in 0..1000 {
-                        let (s, t, mask) = random_lanes(&mut next);
-                        let (mut c1, mut c2) = (Log::default(), Log::default());
-                        let fused = linear4x2_quad(&lo, &hi, &p, &smp, (s, t, mask), &mut c1);
-                        c2.taps(u64::from(mask.count_ones()));
-                        let a = linear4_quad(&lo, &p, &smp, (s, t, mask), &mut c2);
-                        c2.taps(u64::from(mask.count_ones()));
-                        let b = linear4_quad(&hi, &p, &smp, (s, t, mask), &mut c2);
-                        assert_eq!(
-                            fused[0].to_lanes(mask),
-                            a.to_lanes(mask),
-                            "{s} {t} {wrap:?}"
-                        );
-                        assert_eq!(
-                            fused[1].to_lanes(mask),
-                            b.to_lanes(mask),
-                            "{s} {t} {wrap:?}"
-                        );
-                        assert_eq!(c1, c2);
-                    }
-                }
+        let sizes = [(16, 8), (7, 5), (64, 2), (3, 32), (2, 2)];
+        for_each_case(&sizes, Sampler::trilinear, |tex, smp, p| {
+            let wrap = smp.wrap_s;
+            let (lo, hi) = (LevelView::new(tex, 0, p), LevelView::new(tex, 1, p));
+            for _ in 0..1000 {
+                let (s, t, mask) = random_lanes(&mut next);
+                let (mut c1, mut c2) = (Log::default(), Log::default());
+                let fused = linear4x2_quad(&lo, &hi, p, smp, (s, t, mask), &mut c1);
+                c2.taps(u64::from(mask.count_ones()));
+                let a = linear4_quad(&lo, p, smp, (s, t, mask), &mut c2);
+                c2.taps(u64::from(mask.count_ones()));
+                let b = linear4_quad(&hi, p, smp, (s, t, mask), &mut c2);
+                assert_eq!(
+                    fused[0].to_lanes(mask),
+                    a.to_lanes(mask),
+                    "{s} {t} {wrap:?}"
+                );
+                assert_eq!(
+                    fused[1].to_lanes(mask),
+                    b.to_lanes(mask),
+                    "{s} {t} {wrap:?}"
+                );
+                assert_eq!(c1, c2);
             }
-        }
+        });
     }
 
     #[test]
