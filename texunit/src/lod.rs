@@ -426,18 +426,25 @@ mod tests {
         }
     }
 
+    /// A random Jacobian from `bits`: any `f32` bit patterns (NaN, infinities and
+    /// subnormals included) when `raw`, else uniform in `±range / 2`.
+    fn random_jac(bits: &mut impl FnMut() -> u32, raw: bool, range: f32) -> Jacobian {
+        let mut v = || {
+            let b = bits();
+            if raw {
+                f32::from_bits(b)
+            } else {
+                (b as f32 / u32::MAX as f32 - 0.5) * range
+            }
+        };
+        jac(v(), v(), v(), v())
+    }
+
     #[test]
     fn length_rho_is_the_larger_scale_factor_bit_for_bit() {
         let mut bits = xorshift64(0x9e37_79b9_7f4a_7c15);
         for i in 0..400_000 {
-            let v = |b: u32| {
-                if i % 2 == 0 {
-                    f32::from_bits(b)
-                } else {
-                    (b as f32 / u32::MAX as f32 - 0.5) * 2048.0
-                }
-            };
-            let j = jac(v(bits()), v(bits()), v(bits()), v(bits()));
+            let j = random_jac(&mut bits, i % 2 == 0, 2048.0);
             let (x, y) = j.scale_factors(LodFormula::Length);
             let (got, want) = (j.rho(LodFormula::Length), x.max(y));
             assert!(
@@ -502,14 +509,7 @@ mod tests {
         let mut bits = xorshift64(0x510e_527f_ade6_82d1);
         let (mut same, mut n) = (0u32, 0u32);
         for i in 0..400_000 {
-            let v = |b: u32| {
-                if i % 2 == 0 {
-                    f32::from_bits(b)
-                } else {
-                    (b as f32 / u32::MAX as f32 - 0.5) * 2048.0
-                }
-            };
-            let j = jac(v(bits()), v(bits()), v(bits()), v(bits()));
+            let j = random_jac(&mut bits, i % 2 == 0, 2048.0);
             let got = j.lambda(LodFormula::Length);
             let old = j.rho(LodFormula::Length).log2();
             let (a, b, c, d) = (
@@ -614,18 +614,11 @@ mod tests {
         let mut bits = xorshift64(0x3c6e_f372_fe94_f82b);
         let mut worst = 0u32;
         for i in 0..400_000 {
-            let v = |b: u32| {
-                if i % 4 == 0 {
-                    f32::from_bits(b)
-                } else {
-                    (b as f32 / u32::MAX as f32 - 0.5) * 64.0
-                }
-            };
-            let mut j = jac(v(bits()), v(bits()), v(bits()), v(bits()));
+            let mut j = random_jac(&mut bits, i % 4 == 0, 64.0);
             if i % 8 == 1 {
                 // Nearly circular and nearly degenerate footprints.
                 j.vy = j.ux;
-                j.uy = -j.vx * (1.0 + 1e-6 * v(bits()));
+                j.uy = -j.vx * (1.0 + 1e-6 * (bits() as f32 / u32::MAX as f32 - 0.5) * 64.0);
             }
             let (a, b, c, d) = (
                 f64::from(j.ux),

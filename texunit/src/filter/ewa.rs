@@ -900,13 +900,6 @@ mod tests {
         use crate::counters::FetchCounters;
         use crate::sampler::{AnisoMethod, BorderColor, Wrap};
         let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
-        let noise = |seed: u32| {
-            move |x: u32, y: u32| {
-                let h = (x.wrapping_mul(73_856_093) ^ y.wrapping_mul(19_349_663) ^ seed)
-                    .wrapping_mul(2_654_435_761);
-                h.to_le_bytes()
-            }
-        };
         let textures = [
             Texture::from_fn(256, 256, noise(1)).unwrap(),
             Texture::from_fn(100, 37, noise(2)).unwrap(),
@@ -1000,18 +993,20 @@ mod tests {
         (j, s, t)
     }
 
+    /// Hashed RGBA8 noise of `seed` at texel `(x, y)` (for [`Texture::from_fn`]).
+    fn noise(seed: u32) -> impl Fn(u32, u32) -> [u8; 4] {
+        move |x: u32, y: u32| {
+            let h = (x.wrapping_mul(73_856_093) ^ y.wrapping_mul(19_349_663) ^ seed)
+                .wrapping_mul(2_654_435_761);
+            h.to_le_bytes()
+        }
+    }
+
     /// Random footprints of the RGBA8 `Repeat` fast path: power-of-two levels (the
     /// AVX2 chord loop where the build has it) and not (the portable loop either way).
     fn repeat8_cases(mut f: impl FnMut(&Texture, &Sampler, Vec4, Vec4, &Jacobian)) {
         use crate::sampler::AnisoMethod;
         let mut rng = Rng(0x2545_F491_4F6C_DD1D);
-        let noise = |seed: u32| {
-            move |x: u32, y: u32| {
-                let h = (x.wrapping_mul(73_856_093) ^ y.wrapping_mul(19_349_663) ^ seed)
-                    .wrapping_mul(2_654_435_761);
-                h.to_le_bytes()
-            }
-        };
         let textures = [
             Texture::from_fn(256, 256, noise(3)).unwrap(),
             Texture::from_fn(64, 16, noise(4)).unwrap(),
