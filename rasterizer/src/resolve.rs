@@ -1650,11 +1650,22 @@ pub(crate) mod tests {
 
     #[test]
     fn two_pass_fixed_point_is_bit_identical_to_its_scalar_model() {
-        // Widths with and without whole pixel groups and 16-pixel output runs, tiny
-        // images whose windows do not fit a row, K = 2, 4, 8; every filter that takes
-        // the path (all of them on an AVX2 CPU).
+        // Widths with and without whole pixel groups and 16-pixel output runs, one and
+        // several chunks of the horizontal pass, tiny images whose windows do not fit
+        // a row, K = 2, 4, 8; every filter that takes the path (all of them on an AVX2
+        // CPU), plus Gaussians and Lanczos-4 for every interior window of 1 to 8
+        // vectors at K = 4 and 8 (the unrolled forms) and wider ones (the loop form);
+        // every SIMD form the CPU has.
+        let mut filters = kernels();
+        filters.extend(
+            [0.75f32, 1.25, 1.75, 2.25, 2.75, 3.25, 4.25].map(|r| Kernel1d::Gaussian {
+                sigma: r / 3.0,
+                radius: r,
+            }),
+        );
+        filters.push(Kernel1d::Lanczos { a: 4 });
         let mut taken = 0;
-        for (w, h, k) in [
+        let shapes = [
             (37u32, 9u32, 2u32),
             (40, 7, 4),
             (21, 5, 4),
@@ -1662,9 +1673,14 @@ pub(crate) mod tests {
             (3, 3, 2),
             (1, 2, 4),
             (70, 19, 4),
-        ] {
+            (150, 5, 4),
+            (133, 4, 8),
+        ];
+        let mut vectors = std::collections::BTreeSet::new();
+        for (w, h, k) in shapes {
             let buf = noise(w * k, h * k, 1);
-            for kernel in kernels() {
+            for kernel in &filters {
+                let kernel = *kernel;
                 let tx = AxisTaps::new(&kernel, k, w).unwrap();
                 let ty = AxisTaps::new(&kernel, k, h).unwrap();
                 if !fixed::applies(&tx, &ty, k) {
@@ -1672,8 +1688,11 @@ pub(crate) mod tests {
                 }
                 taken += 1;
                 let want = fixed::model(&buf, k as usize, &tx, &ty);
-                let t = fixed::resolve(&buf, k as usize, &tx, &ty).unwrap();
-                assert!(t == want, "{kernel} {w}x{h} K={k}");
+                vectors.insert((k, fixed::interior_vectors(&tx, k as usize)));
+                for cpu in fixed::Cpu::all() {
+                    let t = fixed::resolve_on(cpu, &buf, k as usize, &tx, &ty);
+                    assert!(t == want, "{kernel} {w}x{h} K={k} {cpu:?}");
+                }
                 if fixed::available(&tx, &ty, k) {
                     let t = resolve_grid(&buf, k, w, h, &kernel, Encoding::Linear).unwrap();
                     assert!(t.pixels() == want.as_slice(), "{kernel} {w}x{h} K={k}");
@@ -1681,7 +1700,59 @@ pub(crate) mod tests {
             }
         }
         if std::arch::is_x86_feature_detected!("avx2") {
-            assert_eq!(taken, 7 * 7);
+            assert_eq!(taken, shapes.len() * filters.len());
+            let want: std::collections::BTreeSet<_> = (1..=9)
+                .map(|v| (4, v))
+                .chain((2..=9).map(|v| (8, v)))
+                .collect();
+            assert!(want.is_subset(&vectors), "{vectors:?}");
+        }
+    }
+
+    #[test]
+    fn two_pass_uniform_chunks_match_the_scalar_model() {
+        // A flat background with noise in a few rectangles and single samples off by
+        // one level (first, middle and last samples of chunk spans, one channel each):
+        // chunks whose spans are one colour take the shortcut, the rest are filtered,
+        // and every output must equal the model's.
+        let bg = [64u8, 128, 192, 255];
+        for (w, h, k) in [(300u32, 12u32, 4u32), (150, 6, 8), (90, 8, 2)] {
+            let (gw, gh) = (w * k, h * k);
+            let noise = noise(gw, gh, 1);
+            let mut data = vec![bg; (gw * gh) as usize];
+            let rects = [
+                (0.1, 0.3, 0.2, 0.5),
+                (0.55, 0.6, 0.0, 1.0),
+                (0.9, 1.0, 0.7, 0.8),
+            ];
+            for (x0, x1, y0, y1) in rects {
+                let span = |a: f32, b: f32, n: u32| (a * n as f32) as u32..(b * n as f32) as u32;
+                for y in span(y0, y1, gh) {
+                    for x in span(x0, x1, gw) {
+                        data[(y * gw + x) as usize] = noise.row(y)[x as usize];
+                    }
+                }
+            }
+            for (i, x) in [0, 1, 255, 256, 257, 611, 1023, gw - 1]
+                .into_iter()
+                .enumerate()
+            {
+                let y = (3 * i as u32 + 1) % gh;
+                data[(y * gw + x.min(gw - 1)) as usize][i % 4] ^= 1;
+            }
+            let buf = SampleBuffer::from_vec(gw, gh, 1, data).unwrap();
+            for kernel in kernels() {
+                let tx = AxisTaps::new(&kernel, k, w).unwrap();
+                let ty = AxisTaps::new(&kernel, k, h).unwrap();
+                if !fixed::applies(&tx, &ty, k) {
+                    continue;
+                }
+                let want = fixed::model(&buf, k as usize, &tx, &ty);
+                for cpu in fixed::Cpu::all() {
+                    let t = fixed::resolve_on(cpu, &buf, k as usize, &tx, &ty);
+                    assert!(t == want, "{kernel} {w}x{h} K={k} {cpu:?}");
+                }
+            }
         }
     }
 

@@ -22,10 +22,20 @@
 //! rounding). A constant image stays exactly constant: its weights sum to 2¹⁵, so both
 //! sums are exact multiples.
 //!
-//! Only the AVX2 form exists (`resolve_fixed_avx2.rs`, runtime-detected); without
-//! AVX2 the caller takes the autovectorised [`LinearI16`](super::LinearI16) pass.
-//! The tests check the AVX2 path bit for bit against a plain scalar model of the two
-//! sums.
+//! **Uniform chunks.** A chunk of the horizontal pass (64 outputs) whose samples, on
+//! both rows of the pair, are one colour each (a background, a flat region) is not
+//! filtered: each of its sums is the colour times 2¹⁵, so its values are `64·c`
+//! exactly, written directly. The compare that decides it stops at the first
+//! differing block of 32 samples. Images are unchanged (tested against the model);
+//! on `sphere` about 65 % of the frame is background.
+//!
+//! The passes exist in AVX2 (`resolve_fixed_avx2.rs`, runtime-detected), in the same
+//! file in a VNNI form (`vpdpwssd` in place of `vpmaddwd` + `vpaddd`) chosen where the
+//! CPU has AVX-512 VNNI, and for `K` = 4 and 8 with windows of up to 8 vectors (every
+//! filter to Lanczos-4 at 4x4) unrolled so that overlapping windows share their loads.
+//! Without AVX2 the caller takes the autovectorised [`LinearI16`](super::LinearI16)
+//! pass. The tests check every form bit for bit against a plain scalar model of the
+//! two sums.
 
 use rayon::prelude::*;
 
@@ -216,13 +226,13 @@ impl VTaps {
 
 /// Whether the fixed-point two-pass resolve applies: K even (so every output's window
 /// can start at an even sample and rows pair up), weights that fit ([`LinearI16::fits`]
-/// on both axes), an AVX2 CPU, and a filter reaching more than one output pixel from
-/// the centre (more than `2K` taps per output). The box and the tent stay on
-/// [`LinearI16`] / [`LinearBytes`](super::LinearBytes): they read few taps per sample
-/// and are bound by streaming the samples from memory, which those passes measured
-/// faster at.
+/// on both axes), an AVX2 CPU, and a filter reaching past its own output pixel (more
+/// than `K` taps per output: the tent and everything wider). The box of one pixel stays
+/// on [`LinearBytes`](super::LinearBytes), which reads each sample once and is bound by
+/// streaming them; the tent moved here once the passes were unrolled (13.7 → 11.9 ms
+/// CPU on `resolve_time 4 tent`, medians of 3 interleaved runs, no uniform chunks).
 pub(super) fn available(tx: &AxisTaps, ty: &AxisTaps, k: u32) -> bool {
-    applies(tx, ty, k) && tx.width() > 2 * k as usize
+    applies(tx, ty, k) && tx.width() > k as usize
 }
 
 /// [`available`] without the width rule (the tests run every filter through the path).
@@ -262,7 +272,25 @@ pub(super) fn resolve(
 ) -> Option<Vec<[u8; 4]>> {
     #[cfg(target_arch = "x86_64")]
     {
-        let cpu = avx2::Avx2::detect()?;
+        Some(resolve_on(Cpu::detect()?, buf, k, tx, ty))
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = (buf, k, tx, ty);
+        None
+    }
+}
+
+/// [`resolve`] in the SIMD form `cpu`.
+pub(super) fn resolve_on(
+    cpu: Cpu,
+    buf: &SampleBuffer,
+    k: usize,
+    tx: &AxisTaps,
+    ty: &AxisTaps,
+) -> Vec<[u8; 4]> {
+    #[cfg(target_arch = "x86_64")]
+    {
         let (w, h) = (tx.outputs(), ty.outputs());
         let (ht, vt) = (HTaps::new(tx, k), VTaps::new(ty));
         let n_rows = h * k;
@@ -306,13 +334,20 @@ pub(super) fn resolve(
                 }
             },
         );
-        Some(pixels)
+        pixels
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
         let _ = (buf, k, tx, ty);
-        None
+        match cpu {}
     }
+}
+
+/// The interior window's vector count of the horizontal pass (the tests check that
+/// they reach every unrolled form).
+#[cfg(test)]
+pub(super) fn interior_vectors(tx: &AxisTaps, k: usize) -> usize {
+    HTaps::new(tx, k).fast_vectors
 }
 
 /// The two sums of the module doc as plain scalar loops, straight from the taps: what
@@ -358,13 +393,65 @@ pub(super) fn model(buf: &SampleBuffer, k: usize, tx: &AxisTaps, ty: &AxisTaps) 
     out
 }
 
-/// The CPU token of the AVX2 passes; uninhabited where they do not exist, so a
+/// The SIMD form of the passes, chosen once per resolve: [`avx2::Vnni`] where the CPU
+/// has AVX-512 VNNI, else [`avx2::Avx2`]; uninhabited where neither exists, so a
 /// [`Plan`] cannot be made there.
 #[cfg(target_arch = "x86_64")]
-type Cpu = avx2::Avx2;
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Cpu {
+    Avx2(avx2::Avx2),
+    Vnni(avx2::Vnni),
+}
 #[cfg(not(target_arch = "x86_64"))]
 #[derive(Clone, Copy, Debug)]
-enum Cpu {}
+pub(super) enum Cpu {}
+
+#[cfg(target_arch = "x86_64")]
+impl Cpu {
+    /// The fastest form this CPU runs.
+    fn detect() -> Option<Self> {
+        avx2::Vnni::detect()
+            .map(Self::Vnni)
+            .or_else(|| avx2::Avx2::detect().map(Self::Avx2))
+    }
+
+    /// Every form this CPU runs (the tests hold each to the scalar model).
+    #[cfg(test)]
+    pub(super) fn all() -> Vec<Self> {
+        let a = avx2::Avx2::detect().map(Self::Avx2);
+        a.into_iter()
+            .chain(avx2::Vnni::detect().map(Self::Vnni))
+            .collect()
+    }
+
+    fn horizontal(
+        self,
+        rows: [&[u8]; 2],
+        ahead: Option<[&[u8]; 2]>,
+        row16: &mut [i16],
+        taps: &HTaps,
+        dst: &mut [i32],
+    ) {
+        match self {
+            Self::Avx2(c) => c.horizontal(rows, ahead, row16, taps, dst),
+            Self::Vnni(c) => c.horizontal(rows, ahead, row16, taps, dst),
+        }
+    }
+
+    fn vertical(self, pairs: &[&[i32]], w: &[i32], out: &mut [[u8; 4]]) {
+        match self {
+            Self::Avx2(c) => c.vertical(pairs, w, out),
+            Self::Vnni(c) => c.vertical(pairs, w, out),
+        }
+    }
+}
+
+#[cfg(all(test, not(target_arch = "x86_64")))]
+impl Cpu {
+    pub(super) fn all() -> Vec<Self> {
+        Vec::new()
+    }
+}
 
 /// The two passes prepared once per frame for the fused render-and-resolve
 /// (`crate::fused`), which runs them band by band: [`Plan::horizontal`] on each
@@ -382,7 +469,7 @@ impl Plan {
     /// `None` without AVX2 (check [`available`] first).
     pub(super) fn new(tx: &AxisTaps, ty: &AxisTaps, k: usize) -> Option<Self> {
         #[cfg(target_arch = "x86_64")]
-        let cpu = avx2::Avx2::detect()?;
+        let cpu = Cpu::detect()?;
         #[cfg(not(target_arch = "x86_64"))]
         let cpu: Cpu = {
             let _ = (tx, ty, k);
@@ -449,6 +536,47 @@ impl Plan {
         {
             let _ = (refs, orow);
             match self.cpu {}
+        }
+    }
+}
+#[cfg(all(test, target_arch = "x86_64"))]
+mod speed {
+    use super::*;
+    use texunit::kernel::Kernel1d;
+
+    /// Nanoseconds of the horizontal pass per output pixel and sample row, per SIMD form,
+    /// on two 1920-pixel 4x4 rows that stay in L1/L2 (the fastest of 40 short runs, so
+    /// that some run undisturbed on a shared machine):
+    /// `cargo test --release -p rasterizer --lib horizontal_speed -- --ignored
+    /// --nocapture`.
+    #[test]
+    #[ignore]
+    fn horizontal_speed() {
+        let (w, k, reps) = (1920usize, 4usize, 100);
+        let row: Vec<u8> = (0..4 * w * k).map(|i| (i * 7 % 251) as u8).collect();
+        for kernel in [
+            Kernel1d::Tent { radius: 1.0 },
+            Kernel1d::mitchell_default(),
+            Kernel1d::Lanczos { a: 3 },
+        ] {
+            let tx = AxisTaps::new(&kernel, k as u32, w as u32).unwrap();
+            let ht = HTaps::new(&tx, k);
+            for cpu in Cpu::all() {
+                let mut row16 = vec![0i16; ht.scratch()];
+                let mut dst = vec![0i32; 4 * w];
+                let best = (0..40)
+                    .map(|_| {
+                        let t = std::time::Instant::now();
+                        for _ in 0..reps {
+                            cpu.horizontal([&row, &row], None, &mut row16, &ht, &mut dst);
+                        }
+                        t.elapsed().as_nanos()
+                    })
+                    .min()
+                    .unwrap_or(0);
+                let ns = best as f64 / (reps as f64 * 2.0 * w as f64);
+                println!("{kernel} {cpu:?}: {ns:.3} ns per pixel and row");
+            }
         }
     }
 }

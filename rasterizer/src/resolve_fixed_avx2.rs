@@ -17,7 +17,7 @@ use super::HTaps;
 
 /// Proof that the CPU has AVX2 (see the module doc).
 #[derive(Clone, Copy, Debug)]
-pub(super) struct Avx2(());
+pub(in crate::resolve) struct Avx2(());
 
 impl Avx2 {
     pub(super) fn detect() -> Option<Self> {
@@ -38,7 +38,7 @@ impl Avx2 {
     ) {
         // SAFETY: `self` exists only if the CPU supports AVX2, all `horizontal_avx2`
         // requires.
-        unsafe { horizontal_avx2(rows, ahead, row16, taps, dst) }
+        unsafe { horizontal_avx2::<false>(rows, ahead, row16, taps, dst) }
     }
 
     /// One output row from its row pairs: pair `j` (at least `4·out.len()` values) is
@@ -47,7 +47,72 @@ impl Avx2 {
     /// bands another task is writing one band of (the fused resolve, `crate::fused`).
     pub(super) fn vertical(self, pairs: &[&[i32]], w: &[i32], out: &mut [[u8; 4]]) {
         // SAFETY: as in `horizontal`: the token proves AVX2.
-        unsafe { vertical_avx2(pairs, w, out) }
+        unsafe { vertical_avx2::<false>(pairs, w, out) }
+    }
+}
+
+/// Proof that the CPU has AVX2 and AVX-512 VNNI with VL: the passes then multiply and
+/// accumulate with `vpdpwssd` (one instruction for `vpmaddwd` + `vpaddd`, on 256-bit
+/// vectors), the same exact sums in half the vector instructions. The horizontal pass
+/// is bound by the vector pipes (four a cycle on Zen 4, `vpmaddwd` on two of them): at
+/// Lanczos-3 4x4 the adds were as many as the products.
+#[derive(Clone, Copy, Debug)]
+pub(in crate::resolve) struct Vnni(());
+
+impl Vnni {
+    pub(super) fn detect() -> Option<Self> {
+        (std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+            && std::arch::is_x86_feature_detected!("avx512vnni"))
+        .then_some(Self(()))
+    }
+
+    /// As [`Avx2::horizontal`].
+    pub(super) fn horizontal(
+        self,
+        rows: [&[u8]; 2],
+        ahead: Option<[&[u8]; 2]>,
+        row16: &mut [i16],
+        taps: &HTaps,
+        dst: &mut [i32],
+    ) {
+        // SAFETY: `self` exists only if the CPU has AVX2 (all `horizontal_avx2`
+        // requires) and AVX-512 VNNI and VL (the `vpdpwssd` of its `VNNI` form).
+        unsafe { horizontal_avx2::<true>(rows, ahead, row16, taps, dst) }
+    }
+
+    /// As [`Avx2::vertical`].
+    pub(super) fn vertical(self, pairs: &[&[i32]], w: &[i32], out: &mut [[u8; 4]]) {
+        // SAFETY: as in `horizontal`.
+        unsafe { vertical_avx2::<true>(pairs, w, out) }
+    }
+}
+
+/// `acc + vpmaddwd(a, b)`: with `VNNI` one `vpdpwssd` (the caller holds a [`Vnni`]
+/// token), else `vpmaddwd` + `vpaddd`. Both wrap alike, so the sums are equal bit for
+/// bit.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn madd_acc<const VNNI: bool>(acc: __m256i, a: __m256i, b: __m256i) -> __m256i {
+    if VNNI {
+        let mut acc = acc;
+        // SAFETY: register-only arithmetic (no memory, stack or flags touched), reached
+        // only from the `VNNI` instantiations, which only a `Vnni` token (a CPU with
+        // AVX-512 VNNI and VL) calls. Written as `asm!` because LLVM, for the generic
+        // x86-64-v3 target, splits the `vpdpwssd` intrinsic back into `vpmaddwd` +
+        // `vpaddd` to shorten the accumulation chain.
+        unsafe {
+            core::arch::asm!(
+                "vpdpwssd {acc}, {a}, {b}",
+                acc = inout(ymm_reg) acc,
+                a = in(ymm_reg) a,
+                b = in(ymm_reg) b,
+                options(pure, nomem, nostack, preserves_flags),
+            );
+        }
+        acc
+    } else {
+        _mm256_add_epi32(acc, _mm256_madd_epi16(a, b))
     }
 }
 
@@ -188,6 +253,94 @@ fn groups(even16: &[i16], odd16: &[i16], k: usize, wv: &[[i16; 16]], out: &mut [
     }
 }
 
+/// [`group4`] for `K = 4·S` and `G` weight vectors known when compiling: pixel `j`'s
+/// window is vectors `S·j .. S·j + G` of the group, so the four windows overlap in all
+/// but `S·3` vectors, and with the loops unrolled each of the `3·S + G` vectors is
+/// loaded once (not `4·G` times) and multiplied by weights held in registers. Loads
+/// bound [`group4`] (the windows of neighbouring pixels overlap by `G − S` vectors);
+/// this form reads a quarter of them at Lanczos-3, 4x4.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn group4_fixed<const S: usize, const G: usize, const VNNI: bool>(
+    row16: &[i16],
+    at: usize,
+    w: &[__m256i; G],
+) -> [__m256i; 2] {
+    let grp = &row16[at..at + 16 * (3 * S + G)];
+    let v: [__m256i; 16] = std::array::from_fn(|i| {
+        if i < 3 * S + G {
+            // SAFETY: `16·i + 16 ≤ 16·(3·S + G) = grp.len()`: the 32 bytes read are
+            // inside `grp`; `loadu` has no alignment requirement.
+            unsafe { _mm256_loadu_si256(grp.as_ptr().add(16 * i).cast()) }
+        } else {
+            _mm256_setzero_si256()
+        }
+    });
+    let mut acc = [_mm256_setzero_si256(); 4];
+    for (j, a) in acc.iter_mut().enumerate() {
+        for (g, w) in w.iter().enumerate() {
+            *a = madd_acc::<VNNI>(*a, v[S * j + g], *w);
+        }
+    }
+    [
+        round_q6(fold2(acc[0], acc[1])),
+        round_q6(fold2(acc[2], acc[3])),
+    ]
+}
+
+/// [`groups`] through [`group4_fixed`].
+#[inline]
+#[target_feature(enable = "avx2")]
+fn groups_fixed<const S: usize, const G: usize, const VNNI: bool>(
+    even16: &[i16],
+    odd16: &[i16],
+    wv: &[[i16; 16]],
+    out: &mut [i32],
+) {
+    let w: [__m256i; G] = std::array::from_fn(|g| load(&wv[g]));
+    for (i, out) in out.chunks_exact_mut(16).enumerate() {
+        let at = 64 * S * i;
+        let e = group4_fixed::<S, G, VNNI>(even16, at, &w);
+        let o = group4_fixed::<S, G, VNNI>(odd16, at, &w);
+        let (lo, hi) = out.split_at_mut(8);
+        store32(lo.try_into().expect("8 values"), interleave(e[0], o[0]));
+        store32(hi.try_into().expect("8 values"), interleave(e[1], o[1]));
+    }
+}
+
+/// The interior groups of one chunk: [`groups_fixed`] for the shapes it is compiled for
+/// (`K` = 4 or 8, up to 8 weight vectors: Lanczos-4 at 4x4), else [`groups`].
+#[inline]
+#[target_feature(enable = "avx2")]
+fn groups_any<const VNNI: bool>(
+    even16: &[i16],
+    odd16: &[i16],
+    k: usize,
+    wv: &[[i16; 16]],
+    out: &mut [i32],
+) {
+    macro_rules! by_vectors {
+        ($s:literal) => {
+            match wv.len() {
+                1 => groups_fixed::<$s, 1, VNNI>(even16, odd16, wv, out),
+                2 => groups_fixed::<$s, 2, VNNI>(even16, odd16, wv, out),
+                3 => groups_fixed::<$s, 3, VNNI>(even16, odd16, wv, out),
+                4 => groups_fixed::<$s, 4, VNNI>(even16, odd16, wv, out),
+                5 => groups_fixed::<$s, 5, VNNI>(even16, odd16, wv, out),
+                6 => groups_fixed::<$s, 6, VNNI>(even16, odd16, wv, out),
+                7 => groups_fixed::<$s, 7, VNNI>(even16, odd16, wv, out),
+                8 => groups_fixed::<$s, 8, VNNI>(even16, odd16, wv, out),
+                _ => groups(even16, odd16, k, wv, out),
+            }
+        };
+    }
+    match k {
+        4 => by_vectors!(1),
+        8 => by_vectors!(2),
+        _ => groups(even16, odd16, k, wv, out),
+    }
+}
+
 /// A row pair's values: the even row's in the low halves, the odd row's in the high.
 #[inline]
 #[target_feature(enable = "avx2")]
@@ -223,8 +376,46 @@ fn single(src: &[u8], taps: &HTaps, x: usize) -> [i32; 4] {
     }
 }
 
+/// The colour every sample of `src` (whole RGBA samples) has, if there is one. Exits at
+/// the first 32-sample block that differs, so a textured chunk costs a few compares.
 #[target_feature(enable = "avx2")]
-fn horizontal_avx2(
+fn uniform(src: &[u8]) -> Option<[u8; 4]> {
+    let c: [u8; 4] = src.get(..4)?.try_into().ok()?;
+    let cv = _mm256_set1_epi32(i32::from_le_bytes(c));
+    let blocks = src.chunks_exact(128);
+    let rest = blocks.remainder();
+    for b in blocks {
+        let eq = |i: usize| {
+            // SAFETY: `b` is 128 readable bytes and `32·i + 32 ≤ 128` for `i ≤ 3`;
+            // `loadu` has no alignment requirement.
+            let v = unsafe { _mm256_loadu_si256(b.as_ptr().add(32 * i).cast()) };
+            _mm256_cmpeq_epi32(v, cv)
+        };
+        let all = _mm256_and_si256(
+            _mm256_and_si256(eq(0), eq(1)),
+            _mm256_and_si256(eq(2), eq(3)),
+        );
+        if _mm256_movemask_epi8(all) != -1 {
+            return None;
+        }
+    }
+    rest.chunks_exact(4).all(|p| p == c).then_some(c)
+}
+
+/// The row-pair values of a chunk whose two sample spans are each of one colour (see
+/// [`uniform`]): per channel `64·c_even | 64·c_odd << 16`.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn uniform_pair(even: &[u8], odd: &[u8]) -> Option<[i32; 4]> {
+    let e = uniform(even)?;
+    let o = uniform(odd)?;
+    Some(std::array::from_fn(|c| {
+        (i32::from(e[c]) << 6) | (i32::from(o[c]) << 22)
+    }))
+}
+
+#[target_feature(enable = "avx2")]
+fn horizontal_avx2<const VNNI: bool>(
     rows: [&[u8]; 2],
     ahead: Option<[&[u8]; 2]>,
     row16: &mut [i16],
@@ -246,10 +437,20 @@ fn horizontal_avx2(
         let s0 = ((x0 * k) as isize + taps.fast_d) as usize;
         let len = (x1 - 1 - x0) * k + 4 * wv.len();
         let bytes = 4 * s0..4 * (s0 + len);
+        let out = &mut dst[4 * x0..4 * x1];
+        if let Some(v) = uniform_pair(&rows[0][bytes.clone()], &rows[1][bytes.clone()]) {
+            // Every window of the chunk reads one colour: each sum is that colour
+            // times the weights' total, 2¹⁵ exactly, so each value is `64·c`.
+            for px in out.chunks_exact_mut(4) {
+                px.copy_from_slice(&v);
+            }
+            x0 = x1;
+            continue;
+        }
         let next = |r: usize| ahead.map_or(&[][..], |a| &a[r][bytes.clone()]);
         widen_pairs(&rows[0][bytes.clone()], &mut even16[..4 * len], next(0));
         widen_pairs(&rows[1][bytes.clone()], &mut odd16[..4 * len], next(1));
-        groups(even16, odd16, k, wv, &mut dst[4 * x0..4 * x1]);
+        groups_any::<VNNI>(even16, odd16, k, wv, out);
         x0 = x1;
     }
     for x in (0..a).chain(end..n) {
@@ -262,7 +463,7 @@ fn horizontal_avx2(
 }
 
 #[target_feature(enable = "avx2")]
-fn vertical_avx2(pairs: &[&[i32]], w: &[i32], out: &mut [[u8; 4]]) {
+fn vertical_avx2<const VNNI: bool>(pairs: &[&[i32]], w: &[i32], out: &mut [[u8; 4]]) {
     let n = out.len();
     let half = _mm256_set1_epi32(1 << 20);
     // Pixel order after the two in-lane packs: [0 2 4 6 | 1 3 5 7].
@@ -275,7 +476,7 @@ fn vertical_avx2(pairs: &[&[i32]], w: &[i32], out: &mut [[u8; 4]]) {
             let wv = _mm256_set1_epi32(wj);
             for (a, s) in acc.iter_mut().zip(src) {
                 let s = load32(s.try_into().expect("8 values"));
-                *a = _mm256_add_epi32(*a, _mm256_madd_epi16(s, wv));
+                *a = madd_acc::<VNNI>(*a, s, wv);
             }
         }
         let v = acc.map(|a| _mm256_srai_epi32::<21>(_mm256_add_epi32(a, half)));
@@ -299,5 +500,39 @@ fn vertical_avx2(pairs: &[&[i32]], w: &[i32], out: &mut [[u8; 4]]) {
                 .sum();
             ((sum + (1 << 20)) >> 21).clamp(0, 255) as u8
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uniform_finds_one_colour_and_any_difference() {
+        if Avx2::detect().is_none() {
+            return;
+        }
+        let c = [3u8, 200, 17, 255];
+        for n in [0usize, 1, 2, 31, 32, 33, 64, 100, 277] {
+            let mut v: Vec<u8> = std::iter::repeat_n(c, n).flatten().collect();
+            // SAFETY: AVX2 detected above.
+            let got = unsafe { uniform(&v) };
+            assert_eq!(got, (n > 0).then_some(c), "n={n}");
+            for i in 0..v.len() * usize::from(n > 1) {
+                v[i] ^= 0x40;
+                // SAFETY: as above.
+                assert_eq!(unsafe { uniform(&v) }, None, "n={n} byte {i}");
+                v[i] ^= 0x40;
+            }
+        }
+        let (e, o) = ([1u8, 2, 3, 255], [250u8, 0, 7, 255]);
+        let even: Vec<u8> = std::iter::repeat_n(e, 40).flatten().collect();
+        let odd: Vec<u8> = std::iter::repeat_n(o, 40).flatten().collect();
+        // SAFETY: as above.
+        let v = unsafe { uniform_pair(&even, &odd) }.unwrap();
+        for c in 0..4 {
+            assert_eq!(v[c] as i16, 64 * i16::from(e[c]));
+            assert_eq!(v[c] >> 16, 64 * i32::from(o[c]));
+        }
     }
 }
