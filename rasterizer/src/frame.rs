@@ -196,6 +196,13 @@ impl<S: QuadShader<N>, const N: usize> crate::fused::BandRender for GridTiles<'_
     fn merge(a: &mut S::Local, b: S::Local) {
         S::merge(a, b);
     }
+
+    fn uniform_tile(&self, index: usize) -> Option<[u8; 4]> {
+        // An empty bin: `render_tile` fills the tile with the clear colour.
+        self.bins.bins[index]
+            .is_empty()
+            .then_some(self.ctx.settings.clear)
+    }
 }
 
 /// Sets up and bins `draws` as [`render_with_progress`] does and hands the tiles to

@@ -67,7 +67,7 @@ use std::time::{Duration, Instant};
 use rayon::prelude::*;
 
 use crate::bin::TILE_SIZE;
-use crate::resolve::{GridPlan, GridScratch};
+use crate::resolve::{GridPlan, GridScratch, KnownTiles};
 use crate::stats::FrameStats;
 
 /// Rows of a band (one row of tiles).
@@ -98,6 +98,11 @@ pub(crate) trait BandRender: Sync {
 
     /// Folds `b` (later tiles) into `a`.
     fn merge(a: &mut Self::Local, b: Self::Local);
+
+    /// The one colour every cell of tile `index` will have, if known before rendering
+    /// (a tile no triangle touches: the clear colour). The two-pass resolve then
+    /// filters no chunk that lies inside such tiles.
+    fn uniform_tile(&self, index: usize) -> Option<[u8; 4]>;
 }
 
 /// What [`run`] returns.
@@ -279,6 +284,12 @@ pub(crate) fn run<R: BandRender>(
         tags: vec![usize::MAX; ring_pairs],
     };
     let mut pixels = vec![[0u8; 4]; if resolve { w * h } else { 0 }];
+    // Per band and tile column, the colour the tile is known to have.
+    let known: Vec<Option<[u8; 4]>> = if two_pass && resolve {
+        (0..bands * tiles_x).map(|i| r.uniform_tile(i)).collect()
+    } else {
+        Vec::new()
+    };
     let mut rest: &mut [[u8; 4]] = &mut pixels;
     let threads = rayon::current_num_threads().max(1);
     let scratch: Vec<Mutex<(R::Scratch, Option<GridScratch>)>> = (0..threads)
@@ -387,7 +398,14 @@ pub(crate) fn run<R: BandRender>(
                                 let ahead = ((2 * m + 2) % BAND != 0 && 2 * m + 3 < gh)
                                     .then(|| [sample_row(2 * m + 2), sample_row(2 * m + 3)]);
                                 let dst = &mut ring.pairs[slot * pair_len..(slot + 1) * pair_len];
-                                plan.horizontal(rows, ahead, gs, dst);
+                                let band = 2 * m / BAND;
+                                let known = KnownTiles {
+                                    colours: known
+                                        .get(band * tiles_x..(band + 1) * tiles_x)
+                                        .unwrap_or(&[]),
+                                    width: BAND,
+                                };
+                                plan.horizontal(rows, ahead, known, gs, dst);
                                 ring.tags[slot] = m;
                             }
                             let pairs = &ring.pairs;
@@ -455,11 +473,32 @@ mod tests {
     /// Noise: every cell's bytes from a hash of its position (so every tap counts).
     struct Noise {
         gw: usize,
+        /// Tile columns, from the left, that are one flat colour in even tile rows
+        /// (declared through `uniform_tile`); every other tile is noise.
+        flat: usize,
     }
 
-    fn cell(gw: usize, x: usize, y: usize) -> [u8; 4] {
-        let v = mix64((y * gw + x) as u64).to_le_bytes();
-        [v[0], v[1], v[2], v[3]]
+    /// The flat tiles' colour.
+    const FLAT: [u8; 4] = [10, 200, 30, 255];
+
+    impl Noise {
+        fn flat_tile(&self, tx: usize, ty: usize) -> bool {
+            tx < self.flat && ty % 2 == 0
+        }
+
+        fn cell(&self, x: usize, y: usize) -> [u8; 4] {
+            if self.flat_tile(x / BAND, y / BAND) {
+                return FLAT;
+            }
+            let v = mix64((y * self.gw + x) as u64).to_le_bytes();
+            [v[0], v[1], v[2], v[3]]
+        }
+
+        fn buffer(&self, gh: usize) -> SampleBuffer {
+            let gw = self.gw;
+            let data = (0..gw * gh).map(|i| self.cell(i % gw, i / gw)).collect();
+            SampleBuffer::from_vec(gw as u32, gh as u32, 1, data).unwrap()
+        }
     }
 
     impl BandRender for Noise {
@@ -480,7 +519,7 @@ mod tests {
             assert_eq!(index, (y as usize / BAND) * tiles_x + x as usize / BAND);
             for (r, row) in rows.into_iter().enumerate() {
                 for (c, v) in row.iter_mut().enumerate() {
-                    *v = cell(self.gw, x as usize + c, y as usize + r);
+                    *v = self.cell(x as usize + c, y as usize + r);
                 }
             }
             (FrameStats::default(), 1)
@@ -488,6 +527,12 @@ mod tests {
 
         fn merge(a: &mut u64, b: u64) {
             *a += b;
+        }
+
+        fn uniform_tile(&self, index: usize) -> Option<[u8; 4]> {
+            let tiles_x = self.gw.div_ceil(BAND);
+            self.flat_tile(index % tiles_x, index / tiles_x)
+                .then_some(FLAT)
         }
     }
 
@@ -511,16 +556,15 @@ mod tests {
             for k in 1..=8u32 {
                 for &(w, h) in &sizes {
                     let (gw, gh) = ((w * k) as usize, (h * k) as usize);
-                    let data = (0..gw * gh).map(|i| cell(gw, i % gw, i / gw)).collect();
-                    let buf = SampleBuffer::from_vec(gw as u32, gh as u32, 1, data).unwrap();
+                    let noise = Noise { gw, flat: 0 };
+                    let buf = noise.buffer(gh);
                     for kernel in &kernels {
                         for enc in [Encoding::Linear, Encoding::Srgb] {
                             let want = resolve_grid(&buf, k, w, h, kernel, enc).unwrap();
                             let taps = GridTaps::new(kernel, k, w, h).unwrap();
                             let plan = GridPlan::new(&taps, k, enc);
                             let p = AtomicUsize::new(0);
-                            let f =
-                                pool.install(|| run(&Noise { gw }, gw, gh, &plan, Some(&p), true));
+                            let f = pool.install(|| run(&noise, gw, gh, &plan, Some(&p), true));
                             let tiles = gw.div_ceil(BAND) * gh.div_ceil(BAND);
                             assert_eq!(f.local as usize, tiles);
                             assert_eq!(p.into_inner(), tiles);
@@ -532,6 +576,34 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// Tiles declared flat (`uniform_tile`) next to noise: the two-pass resolve takes
+    /// their chunks as uniform without reading them, and must still equal
+    /// `resolve_grid` of the same samples (which compares them) byte for byte.
+    #[test]
+    fn fused_known_flat_tiles_equal_render_then_resolve() {
+        let mut taken = 0;
+        for k in [2u32, 4, 8] {
+            let (w, h) = (300u32, 53u32);
+            let (gw, gh) = ((w * k) as usize, (h * k) as usize);
+            let noise = Noise {
+                gw,
+                flat: gw.div_ceil(BAND) / 2,
+            };
+            let buf = noise.buffer(gh);
+            for kernel in crate::resolve::tests::kernels() {
+                let want = resolve_grid(&buf, k, w, h, &kernel, Encoding::Linear).unwrap();
+                let taps = GridTaps::new(&kernel, k, w, h).unwrap();
+                let plan = GridPlan::new(&taps, k, Encoding::Linear);
+                taken += usize::from(plan.two_pass());
+                let f = run(&noise, gw, gh, &plan, None, true);
+                assert!(f.pixels == want.pixels(), "K {k}, {kernel:?}");
+            }
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            assert!(taken >= 12, "{taken} two-pass plans");
         }
     }
 

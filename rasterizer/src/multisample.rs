@@ -145,6 +145,13 @@ impl<S: QuadShader<N>, P: SampleOffsets, const N: usize> crate::fused::BandRende
     fn merge(a: &mut S::Local, b: S::Local) {
         S::merge(a, b);
     }
+
+    fn uniform_tile(&self, index: usize) -> Option<[u8; 4]> {
+        // An empty bin: `tile` fills the tile with the clear colour.
+        self.bins.bins[index]
+            .is_empty()
+            .then_some(self.ctx.settings.clear)
+    }
 }
 
 /// Sets up and bins `draws` as [`render_samples`] with [`ShadeAt::Sample`] does and

@@ -34,6 +34,8 @@ use crate::target::Target;
 #[path = "resolve_fixed.rs"]
 mod fixed;
 
+pub(crate) use fixed::KnownTiles;
+
 /// How sample bytes encode colour.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Encoding {
@@ -1084,7 +1086,10 @@ impl<'a> GridPlan<'a> {
 
     /// Values of one filtered row pair (two-pass only).
     pub(crate) fn pair_len(&self) -> usize {
-        4 * self.w
+        match &self.kind {
+            PlanKind::Fixed(p) => p.pair_len(),
+            PlanKind::Rows(..) => 0,
+        }
     }
 
     /// The sample rows output row `y` reads (vertical-first), or the row pairs
@@ -1119,11 +1124,12 @@ impl<'a> GridPlan<'a> {
         &self,
         rows: [&[u8]; 2],
         ahead: Option<[&[u8]; 2]>,
+        known: fixed::KnownTiles<'_>,
         scratch: &mut GridScratch,
         dst: &mut [i32],
     ) {
         if let PlanKind::Fixed(p) = &self.kind {
-            p.horizontal(rows, ahead, &mut scratch.row16, dst);
+            p.horizontal(rows, ahead, known, &mut scratch.row16, dst);
         } else {
             debug_assert!(false, "horizontal pass on a vertical-first plan");
         }

@@ -40,6 +40,38 @@
 use rayon::prelude::*;
 
 use super::{AxisTaps, LinearI16};
+
+/// What the renderer knows of a row pair's samples before they are read: per tile
+/// column of `width` samples, the one colour the tile's cells all have, if it knows one
+/// (a tile no triangle touched holds the clear colour). Both rows of a pair lie in one
+/// row of tiles. The horizontal pass takes a chunk over such tiles as uniform without
+/// reading it; where nothing is known it compares the samples themselves.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct KnownTiles<'a> {
+    pub colours: &'a [Option<[u8; 4]>],
+    pub width: usize,
+}
+
+impl KnownTiles<'_> {
+    /// The colour all of `samples` have by the tiles they fall in, if known.
+    #[must_use]
+    fn colour(&self, samples: std::ops::Range<usize>) -> Option<[u8; 4]> {
+        if self.width == 0 || samples.is_empty() {
+            return None;
+        }
+        let tiles = samples.start / self.width..(samples.end - 1) / self.width + 1;
+        let c = (*self.colours.get(tiles.start)?)?;
+        self.colours
+            .get(tiles)?
+            .iter()
+            .all(|&t| t == Some(c))
+            .then_some(c)
+    }
+}
+
+/// Interior outputs per chunk of the horizontal pass (a multiple of 16): each chunk's
+/// samples are widened once into scratch small enough for L1.
+const CHUNK: usize = 64;
 use crate::sample_buffer::SampleBuffer;
 
 #[cfg(target_arch = "x86_64")]
@@ -71,6 +103,9 @@ struct HTaps {
     fast_vectors: usize,
     /// Samples per output.
     k: usize,
+    /// Per 16-output group of the vertical pass: the horizontal chunk it lies inside
+    /// (whose uniform-colour flag it can use), or `u32::MAX`.
+    group_chunk: Vec<u32>,
 }
 
 impl HTaps {
@@ -90,6 +125,7 @@ impl HTaps {
             fast_voff: 0,
             fast_vectors: 0,
             k,
+            group_chunk: Vec::new(),
         };
         let mut q = Vec::new();
         // The previous output's window relative to its own position and its
@@ -156,7 +192,33 @@ impl HTaps {
             t.fast_voff = t.voff[a];
             t.fast_vectors = t.vectors[a];
         }
+        let (a, end) = t.chunked();
+        t.group_chunk = (0..n / 16)
+            .map(|g| {
+                let (x0, x1) = (16 * g, 16 * g + 16);
+                let i = x0.checked_sub(a).map(|d| d / CHUNK);
+                match i {
+                    Some(i) if x1 <= (a + CHUNK * (i + 1)).min(end) => i as u32,
+                    _ => u32::MAX,
+                }
+            })
+            .collect();
         t
+    }
+
+    /// The outputs the horizontal pass takes in chunks of [`CHUNK`]: the interior
+    /// run's whole groups of four.
+    fn chunked(&self) -> (usize, usize) {
+        let (a, b) = self.fast;
+        (a, a + (b - a) / 4 * 4)
+    }
+
+    /// Values of one filtered row pair: 4 per output, then per chunk a flag (1: both
+    /// rows' samples were one colour, the same) and that colour (RGBA bytes as an
+    /// `i32`), which let the vertical pass skip groups of outputs inside such chunks.
+    fn pair_len(&self) -> usize {
+        let (a, end) = self.chunked();
+        4 * self.start.len() + 2 * (end - a).div_ceil(CHUNK)
     }
 }
 
@@ -164,7 +226,7 @@ impl HTaps {
 impl HTaps {
     /// Scratch values for one widened chunk of the horizontal pass.
     fn scratch(&self) -> usize {
-        8 * ((avx2::CHUNK - 1) * self.k + 4 * self.fast_vectors)
+        8 * ((CHUNK - 1) * self.k + 4 * self.fast_vectors)
     }
 }
 
@@ -295,7 +357,7 @@ pub(super) fn resolve_on(
         let (ht, vt) = (HTaps::new(tx, k), VTaps::new(ty));
         let n_rows = h * k;
         let ring = vt.max_pairs;
-        let stride = 4 * w;
+        let stride = ht.pair_len();
         let mut pixels = vec![[0u8; 4]; w * h];
         let band = band_rows(h);
         pixels.par_chunks_mut(w * band).enumerate().for_each_init(
@@ -320,7 +382,8 @@ pub(super) fn resolve_on(
                             let pair = [row(2 * m), row(2 * m + 1)];
                             let ahead =
                                 (2 * m + 3 < n_rows).then(|| [row(2 * m + 2), row(2 * m + 3)]);
-                            cpu.horizontal(pair, ahead, row16, &ht, dst);
+                            let known = KnownTiles::default();
+                            cpu.horizontal(pair, ahead, known, row16, &ht, dst);
                             tags[slot] = m;
                         }
                         slots.push(slot);
@@ -330,7 +393,7 @@ pub(super) fn resolve_on(
                     for (r, &slot) in refs.iter_mut().zip(slots.iter()) {
                         *r = &pairs[slot * stride..(slot + 1) * stride];
                     }
-                    cpu.vertical(&refs[..slots.len()], wp, orow);
+                    cpu.vertical(&refs[..slots.len()], wp, &ht, orow);
                 }
             },
         );
@@ -428,20 +491,21 @@ impl Cpu {
         self,
         rows: [&[u8]; 2],
         ahead: Option<[&[u8]; 2]>,
+        known: KnownTiles<'_>,
         row16: &mut [i16],
         taps: &HTaps,
         dst: &mut [i32],
     ) {
         match self {
-            Self::Avx2(c) => c.horizontal(rows, ahead, row16, taps, dst),
-            Self::Vnni(c) => c.horizontal(rows, ahead, row16, taps, dst),
+            Self::Avx2(c) => c.horizontal(rows, ahead, known, row16, taps, dst),
+            Self::Vnni(c) => c.horizontal(rows, ahead, known, row16, taps, dst),
         }
     }
 
-    fn vertical(self, pairs: &[&[i32]], w: &[i32], out: &mut [[u8; 4]]) {
+    fn vertical(self, pairs: &[&[i32]], w: &[i32], taps: &HTaps, out: &mut [[u8; 4]]) {
         match self {
-            Self::Avx2(c) => c.vertical(pairs, w, out),
-            Self::Vnni(c) => c.vertical(pairs, w, out),
+            Self::Avx2(c) => c.vertical(pairs, w, taps, out),
+            Self::Vnni(c) => c.vertical(pairs, w, taps, out),
         }
     }
 }
@@ -489,6 +553,11 @@ impl Plan {
         first..first + w.len()
     }
 
+    /// Values of one filtered row pair (see [`HTaps::pair_len`]).
+    pub(super) fn pair_len(&self) -> usize {
+        self.ht.pair_len()
+    }
+
     /// `i16` scratch values [`Self::horizontal`] needs.
     pub(super) fn scratch(&self) -> usize {
         #[cfg(target_arch = "x86_64")]
@@ -505,14 +574,16 @@ impl Plan {
         &self,
         rows: [&[u8]; 2],
         ahead: Option<[&[u8]; 2]>,
+        known: KnownTiles<'_>,
         row16: &mut [i16],
         dst: &mut [i32],
     ) {
         #[cfg(target_arch = "x86_64")]
-        self.cpu.horizontal(rows, ahead, row16, &self.ht, dst);
+        self.cpu
+            .horizontal(rows, ahead, known, row16, &self.ht, dst);
         #[cfg(not(target_arch = "x86_64"))]
         {
-            let _ = (rows, ahead, row16, dst);
+            let _ = (rows, ahead, known, row16, dst);
             match self.cpu {}
         }
     }
@@ -531,7 +602,7 @@ impl Plan {
             *r = pair(first + j);
         }
         #[cfg(target_arch = "x86_64")]
-        self.cpu.vertical(&refs[..w.len()], w, orow);
+        self.cpu.vertical(&refs[..w.len()], w, &self.ht, orow);
         #[cfg(not(target_arch = "x86_64"))]
         {
             let _ = (refs, orow);
@@ -563,12 +634,13 @@ mod speed {
             let ht = HTaps::new(&tx, k);
             for cpu in Cpu::all() {
                 let mut row16 = vec![0i16; ht.scratch()];
-                let mut dst = vec![0i32; 4 * w];
+                let mut dst = vec![0i32; ht.pair_len()];
                 let best = (0..40)
                     .map(|_| {
                         let t = std::time::Instant::now();
                         for _ in 0..reps {
-                            cpu.horizontal([&row, &row], None, &mut row16, &ht, &mut dst);
+                            let known = KnownTiles::default();
+                            cpu.horizontal([&row, &row], None, known, &mut row16, &ht, &mut dst);
                         }
                         t.elapsed().as_nanos()
                     })

@@ -13,7 +13,7 @@
 
 use core::arch::x86_64::*;
 
-use super::HTaps;
+use super::{HTaps, KnownTiles, CHUNK};
 
 /// Proof that the CPU has AVX2 (see the module doc).
 #[derive(Clone, Copy, Debug)]
@@ -32,22 +32,24 @@ impl Avx2 {
         self,
         rows: [&[u8]; 2],
         ahead: Option<[&[u8]; 2]>,
+        known: KnownTiles<'_>,
         row16: &mut [i16],
         taps: &HTaps,
         dst: &mut [i32],
     ) {
         // SAFETY: `self` exists only if the CPU supports AVX2, all `horizontal_avx2`
         // requires.
-        unsafe { horizontal_avx2::<false>(rows, ahead, row16, taps, dst) }
+        unsafe { horizontal_avx2::<false>(rows, ahead, known, row16, taps, dst) }
     }
 
-    /// One output row from its row pairs: pair `j` (at least `4·out.len()` values) is
-    /// `pairs[j]`, with packed weights `w[j]`. The caller collects the pairs, so that
-    /// the ring they live in can be one buffer (the whole-buffer resolve) or a ring of
-    /// bands another task is writing one band of (the fused resolve, `crate::fused`).
-    pub(super) fn vertical(self, pairs: &[&[i32]], w: &[i32], out: &mut [[u8; 4]]) {
+    /// One output row from its row pairs: pair `j` ([`HTaps::pair_len`] values, the
+    /// chunk flags included) is `pairs[j]`, with packed weights `w[j]`. The caller
+    /// collects the pairs, so that the ring they live in can be one buffer (the
+    /// whole-buffer resolve) or a ring of bands another task is writing one band of
+    /// (the fused resolve, `crate::fused`).
+    pub(super) fn vertical(self, pairs: &[&[i32]], w: &[i32], taps: &HTaps, out: &mut [[u8; 4]]) {
         // SAFETY: as in `horizontal`: the token proves AVX2.
-        unsafe { vertical_avx2::<false>(pairs, w, out) }
+        unsafe { vertical_avx2::<false>(pairs, w, taps, out) }
     }
 }
 
@@ -72,19 +74,20 @@ impl Vnni {
         self,
         rows: [&[u8]; 2],
         ahead: Option<[&[u8]; 2]>,
+        known: KnownTiles<'_>,
         row16: &mut [i16],
         taps: &HTaps,
         dst: &mut [i32],
     ) {
         // SAFETY: `self` exists only if the CPU has AVX2 (all `horizontal_avx2`
         // requires) and AVX-512 VNNI and VL (the `vpdpwssd` of its `VNNI` form).
-        unsafe { horizontal_avx2::<true>(rows, ahead, row16, taps, dst) }
+        unsafe { horizontal_avx2::<true>(rows, ahead, known, row16, taps, dst) }
     }
 
     /// As [`Avx2::vertical`].
-    pub(super) fn vertical(self, pairs: &[&[i32]], w: &[i32], out: &mut [[u8; 4]]) {
+    pub(super) fn vertical(self, pairs: &[&[i32]], w: &[i32], taps: &HTaps, out: &mut [[u8; 4]]) {
         // SAFETY: as in `horizontal`.
-        unsafe { vertical_avx2::<true>(pairs, w, out) }
+        unsafe { vertical_avx2::<true>(pairs, w, taps, out) }
     }
 }
 
@@ -136,9 +139,6 @@ fn store32(a: &mut [i32; 8], v: __m256i) {
     // SAFETY: `a` is 32 writable bytes; `storeu` has no alignment requirement.
     unsafe { _mm256_storeu_si256(a.as_mut_ptr().cast(), v) }
 }
-
-/// Interior pixels per widened chunk of the horizontal pass (a multiple of 4).
-pub(super) const CHUNK: usize = 64;
 
 /// Bytes → `i16`, each pair of samples as `[r0 r1 g0 g1 b0 b1 a0 a1]` (the lanes
 /// `vpmaddwd` pairs are one channel of two neighbouring samples).
@@ -402,22 +402,21 @@ fn uniform(src: &[u8]) -> Option<[u8; 4]> {
     rest.chunks_exact(4).all(|p| p == c).then_some(c)
 }
 
-/// The row-pair values of a chunk whose two sample spans are each of one colour (see
-/// [`uniform`]): per channel `64·c_even | 64·c_odd << 16`.
+/// The colours (RGBA bytes as `i32`) of a chunk whose two sample spans are each of one
+/// colour (see [`uniform`]).
 #[inline]
 #[target_feature(enable = "avx2")]
-fn uniform_pair(even: &[u8], odd: &[u8]) -> Option<[i32; 4]> {
+fn uniform_pair(even: &[u8], odd: &[u8]) -> Option<(i32, i32)> {
     let e = uniform(even)?;
     let o = uniform(odd)?;
-    Some(std::array::from_fn(|c| {
-        (i32::from(e[c]) << 6) | (i32::from(o[c]) << 22)
-    }))
+    Some((i32::from_le_bytes(e), i32::from_le_bytes(o)))
 }
 
 #[target_feature(enable = "avx2")]
 fn horizontal_avx2<const VNNI: bool>(
     rows: [&[u8]; 2],
     ahead: Option<[&[u8]; 2]>,
+    known: KnownTiles<'_>,
     row16: &mut [i16],
     taps: &HTaps,
     dst: &mut [i32],
@@ -431,16 +430,28 @@ fn horizontal_avx2<const VNNI: bool>(
     // The interior in chunks of `CHUNK` pixels: each chunk's samples of both rows
     // widened once into `row16` (small enough to stay in L1), then read by every
     // window over them.
+    let (values, flags) = dst.split_at_mut(4 * n);
     let mut x0 = a;
     while x0 < end {
         let x1 = (x0 + CHUNK).min(end);
+        let flag = &mut flags[2 * ((x0 - a) / CHUNK)..][..2];
         let s0 = ((x0 * k) as isize + taps.fast_d) as usize;
         let len = (x1 - 1 - x0) * k + 4 * wv.len();
         let bytes = 4 * s0..4 * (s0 + len);
-        let out = &mut dst[4 * x0..4 * x1];
-        if let Some(v) = uniform_pair(&rows[0][bytes.clone()], &rows[1][bytes.clone()]) {
-            // Every window of the chunk reads one colour: each sum is that colour
-            // times the weights' total, 2¹⁵ exactly, so each value is `64·c`.
+        let out = &mut values[4 * x0..4 * x1];
+        let colours = match known.colour(s0..s0 + len) {
+            Some(c) => Some((i32::from_le_bytes(c), i32::from_le_bytes(c))),
+            None => uniform_pair(&rows[0][bytes.clone()], &rows[1][bytes.clone()]),
+        };
+        // A chunk of one colour on both rows: the vertical pass may skip its outputs.
+        let same = colours.filter(|(e, o)| e == o);
+        flag.copy_from_slice(&[i32::from(same.is_some()), same.map_or(0, |c| c.0)]);
+        if let Some((e, o)) = colours {
+            // Every window of the chunk reads one colour per row: each sum is that
+            // colour times the weights' total, 2¹⁵ exactly, so each value is `64·c`.
+            let [e, o] = [e, o].map(i32::to_le_bytes);
+            let v: [i32; 4] =
+                std::array::from_fn(|c| (i32::from(e[c]) << 6) | (i32::from(o[c]) << 22));
             for px in out.chunks_exact_mut(4) {
                 px.copy_from_slice(&v);
             }
@@ -457,18 +468,41 @@ fn horizontal_avx2<const VNNI: bool>(
         let (e, o) = (single(rows[0], taps, x), single(rows[1], taps, x));
         for c in 0..4 {
             let q6 = |s: i32| (s + (1 << 8)) >> 9;
-            dst[4 * x + c] = (q6(e[c]) & 0xFFFF) | (q6(o[c]) << 16);
+            values[4 * x + c] = (q6(e[c]) & 0xFFFF) | (q6(o[c]) << 16);
         }
     }
 }
 
+/// The colour of a 16-output group inside horizontal chunk `chunk` (`u32::MAX`: none)
+/// if every pair the output row reads was one colour there, the same on both rows and
+/// across all pairs (the flags after the `flags` values of each pair).
+#[inline]
+fn uniform_group(pairs: &[&[i32]], flags: usize, chunk: u32) -> Option<i32> {
+    if chunk == u32::MAX {
+        return None;
+    }
+    let at = flags + 2 * chunk as usize;
+    let colour = *pairs.first()?.get(at + 1)?;
+    pairs
+        .iter()
+        .all(|p| p[at] == 1 && p[at + 1] == colour)
+        .then_some(colour)
+}
+
 #[target_feature(enable = "avx2")]
-fn vertical_avx2<const VNNI: bool>(pairs: &[&[i32]], w: &[i32], out: &mut [[u8; 4]]) {
+fn vertical_avx2<const VNNI: bool>(pairs: &[&[i32]], w: &[i32], taps: &HTaps, out: &mut [[u8; 4]]) {
     let n = out.len();
     let half = _mm256_set1_epi32(1 << 20);
     // Pixel order after the two in-lane packs: [0 2 4 6 | 1 3 5 7].
     let order = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);
     for (g, bytes) in out.as_flattened_mut().chunks_exact_mut(64).enumerate() {
+        if let Some(c) = uniform_group(pairs, 4 * n, taps.group_chunk[g]) {
+            // Every pair is `64·c` on both rows here: the sum is `c` times 2²¹.
+            for px in bytes.chunks_exact_mut(4) {
+                px.copy_from_slice(&c.to_le_bytes());
+            }
+            continue;
+        }
         let mut acc = [_mm256_setzero_si256(); 8];
         for (p, &wj) in pairs.iter().zip(w) {
             let at = 64 * g;
@@ -529,10 +563,7 @@ mod tests {
         let even: Vec<u8> = std::iter::repeat_n(e, 40).flatten().collect();
         let odd: Vec<u8> = std::iter::repeat_n(o, 40).flatten().collect();
         // SAFETY: as above.
-        let v = unsafe { uniform_pair(&even, &odd) }.unwrap();
-        for c in 0..4 {
-            assert_eq!(v[c] as i16, 64 * i16::from(e[c]));
-            assert_eq!(v[c] >> 16, 64 * i32::from(o[c]));
-        }
+        let v = unsafe { uniform_pair(&even, &odd) };
+        assert_eq!(v, Some((i32::from_le_bytes(e), i32::from_le_bytes(o))));
     }
 }
