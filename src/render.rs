@@ -199,7 +199,22 @@ pub fn render_scene_with_progress(
     opts: &RenderOptions,
     progress: Option<&AtomicUsize>,
 ) -> Result<Rendered, RenderError> {
-    render_scene_impl(scene, opts, progress, true)
+    render_scene_impl(scene, opts, progress, true, None)
+}
+
+/// [`render_scene`] into the memory of `target` (e.g. the previous frame's image,
+/// as `texrast bench` does from frame to frame): the frame allocates and clears no
+/// image of its own. The result is the same as [`render_scene`]'s. With
+/// anti-aliasing the target is not used (the resolve makes its own).
+///
+/// # Errors
+/// As [`render_scene`].
+pub fn render_scene_into(
+    scene: &Scene,
+    opts: &RenderOptions,
+    target: Target,
+) -> Result<Rendered, RenderError> {
+    render_scene_impl(scene, opts, None, true, Some(target))
 }
 
 /// [`render_scene`] with the anti-aliasing resolve left out
@@ -212,7 +227,7 @@ pub fn render_scene_without_resolve(
     scene: &Scene,
     opts: &RenderOptions,
 ) -> Result<Rendered, RenderError> {
-    render_scene_impl(scene, opts, None, false)
+    render_scene_impl(scene, opts, None, false, None)
 }
 
 fn render_scene_impl(
@@ -220,6 +235,7 @@ fn render_scene_impl(
     opts: &RenderOptions,
     progress: Option<&AtomicUsize>,
     resolve: bool,
+    target: Option<Target>,
 ) -> Result<Rendered, RenderError> {
     for m in &scene.meshes {
         if m.material >= scene.materials.len() {
@@ -289,13 +305,13 @@ fn render_scene_impl(
         memories: &memories,
     };
     let mut r = if opts.heatmap.is_some() {
-        dispatch::<HeatLocal>(pipeline, &job, progress)?
+        dispatch::<HeatLocal>(pipeline, &job, progress, target)?
     } else if opts.cache.is_some() {
-        dispatch::<CacheLocal>(pipeline, &job, progress)?
+        dispatch::<CacheLocal>(pipeline, &job, progress, target)?
     } else if opts.counters {
-        dispatch::<FetchCounters>(pipeline, &job, progress)?
+        dispatch::<FetchCounters>(pipeline, &job, progress, target)?
     } else {
-        dispatch::<NoCounters>(pipeline, &job, progress)?
+        dispatch::<NoCounters>(pipeline, &job, progress, target)?
     };
     r.levels_built = textures.iter().map(|t| t.levels_built()).sum();
     Ok(r)
@@ -349,20 +365,22 @@ fn dispatch<C: Local>(
     pipeline: Pipeline,
     job: &Job<'_>,
     progress: Option<&AtomicUsize>,
+    target: Option<Target>,
 ) -> Result<Rendered, RenderError> {
     match pipeline {
-        Pipeline::Nearest => run::<NearestKernel, C>(job, progress),
-        Pipeline::Bilinear => run::<BilinearKernel, C>(job, progress),
-        Pipeline::Mipmapped => run::<MipmapKernel, C>(job, progress),
-        Pipeline::Aniso => run::<AnisoKernel, C>(job, progress),
-        Pipeline::Feline => run::<FelineKernel, C>(job, progress),
-        Pipeline::Ewa => run::<EwaKernel, C>(job, progress),
+        Pipeline::Nearest => run::<NearestKernel, C>(job, progress, target),
+        Pipeline::Bilinear => run::<BilinearKernel, C>(job, progress, target),
+        Pipeline::Mipmapped => run::<MipmapKernel, C>(job, progress, target),
+        Pipeline::Aniso => run::<AnisoKernel, C>(job, progress, target),
+        Pipeline::Feline => run::<FelineKernel, C>(job, progress, target),
+        Pipeline::Ewa => run::<EwaKernel, C>(job, progress, target),
     }
 }
 
 fn run<K: QuadKernel, C: Local>(
     job: &Job<'_>,
     progress: Option<&AtomicUsize>,
+    target: Option<Target>,
 ) -> Result<Rendered, RenderError> {
     let (scene, opts) = (job.scene, job.opts);
     let start = Instant::now();
@@ -412,7 +430,7 @@ fn run<K: QuadKernel, C: Local>(
         planes: opts.planes,
     };
     let (mut frame, resolve_time, render_time, fused) = if opts.aa.mode == AaMode::Off {
-        let f = rasterizer::frame::render_with_progress(&settings, progress, &draws)?;
+        let f = rasterizer::frame::render_into(&settings, target, progress, &draws)?;
         (f, Duration::ZERO, start.elapsed(), false)
     } else {
         // Transform and shader set-up before the AA pipeline: serial, busy time.

@@ -20,8 +20,9 @@ use proptest::prelude::*;
 use rasterizer::frame::Frame;
 use rasterizer::{
     ClipVertex, CullMode, Derivatives, Draw, PlaneArithmetic, Quad, QuadShader, RenderSettings,
+    Target,
 };
-use texrast::render::{render_scene, FilterChoice, RenderOptions, Rendered};
+use texrast::render::{render_scene, render_scene_into, FilterChoice, RenderOptions, Rendered};
 
 // ---------------------------------------------------------------------------------------
 // Recording shader and render helpers
@@ -1473,6 +1474,30 @@ fn perspective_correct_attributes_match_the_ray_plane_intersection() {
 // ---------------------------------------------------------------------------------------
 // 6. Determinism across thread counts
 // ---------------------------------------------------------------------------------------
+
+#[test]
+fn rendering_into_a_used_target_gives_the_same_frame() {
+    // The target's old pixels and size must not matter: every pixel is written.
+    let plane = scenes::builtin("plane", 300, 200).expect("plane");
+    let sphere = scenes::builtin("sphere", 333, 171).expect("sphere");
+    let opts = RenderOptions {
+        filter: FilterChoice::Trilinear,
+        counters: true,
+        ..RenderOptions::default()
+    };
+    let used = render_scene(&plane, &opts).expect("render").image;
+    for (scene, target) in [
+        (&sphere, used),
+        (&plane, Target::new(1000, 3, [7, 8, 9, 10])),
+        (&plane, Target::new(1, 1, [1; 4])),
+    ] {
+        let fresh = render_scene(scene, &opts).expect("render");
+        let reused = render_scene_into(scene, &opts, target).expect("render");
+        assert_eq!(reused.image, fresh.image, "{}", scene.name);
+        assert_eq!(reused.frame, fresh.frame, "{}", scene.name);
+        assert_eq!(reused.texture, fresh.texture, "{}", scene.name);
+    }
+}
 
 #[test]
 fn builtin_scenes_are_identical_on_1_2_and_7_threads() {

@@ -129,20 +129,36 @@ pub fn render_with_progress<S: QuadShader<N>, const N: usize>(
     progress: Option<&AtomicUsize>,
     draws: &[Draw<'_, S, N>],
 ) -> Result<Frame<S::Local>, FrameError> {
+    render_into(settings, None, progress, draws)
+}
+
+/// [`render_with_progress`] into the memory of `target` (e.g. the previous frame's
+/// image) when one is given: every pixel is written, so its contents and size do not
+/// matter, and the frame neither allocates nor clears an image. Without one, a new
+/// image is made. The result is the same either way.
+///
+/// # Errors
+/// As [`render`].
+pub fn render_into<S: QuadShader<N>, const N: usize>(
+    settings: &RenderSettings,
+    target: Option<Target>,
+    progress: Option<&AtomicUsize>,
+    draws: &[Draw<'_, S, N>],
+) -> Result<Frame<S::Local>, FrameError> {
     let (mut stats, (image, (tile_stats, local))) = with_grid_tiles(settings, draws, |tiles| {
-        // Zeroed (lazily mapped) memory; every tile writes its own rows, clear colour
-        // included, so the clear runs in parallel and touches each pixel once.
-        let mut image = Target::new(settings.width, settings.height, [0; 4]);
+        // Every tile writes its own rows, clear colour included, so the image needs
+        // no clear: the pixels of a reused target stay as they are until then, and a
+        // new one is zeroed in parallel.
+        let (w, h) = (settings.width, settings.height);
+        let mut image = match target {
+            Some(t) => t.reshaped_for_tiles(w, h),
+            None => Target::for_tiles(w, h),
+        };
         let tiles_x = tiles.bins.tiles_x as usize;
         let r = image
-            .tile_slots()
-            .into_par_iter()
-            .enumerate()
-            .map_init(new_scratch, |scratch, (i, mut slot)| {
-                debug_assert_eq!(
-                    i,
-                    (slot.y / TILE_SIZE) as usize * tiles_x + (slot.x / TILE_SIZE) as usize
-                );
+            .par_tile_slots()
+            .map_init(new_scratch, |scratch, mut slot| {
+                let i = (slot.y / TILE_SIZE) as usize * tiles_x + (slot.x / TILE_SIZE) as usize;
                 let r = tiles
                     .ctx
                     .render_tile(&tiles.bins.bins[i], &mut slot, scratch);

@@ -1,5 +1,7 @@
 //! Render targets: the frame's RGBA8 colour image and the per-tile working buffers.
 
+use rayon::prelude::*;
+
 use crate::bin::TILE_SIZE;
 
 /// An RGBA8 image, row 0 at the top.
@@ -28,6 +30,33 @@ impl Target {
             height,
             pixels: vec![clear; width as usize * height as usize],
         }
+    }
+
+    /// A `width`×`height` target for a frame whose tiles write every pixel: zeroed
+    /// on the current rayon pool, in parallel, instead of by one thread before the
+    /// tiles start (8 MB at 1920x1080).
+    #[must_use]
+    pub(crate) fn for_tiles(width: u32, height: u32) -> Self {
+        let n = width as usize * height as usize;
+        let mut pixels = Vec::with_capacity(n);
+        pixels.par_extend(rayon::iter::repeat_n([0; 4], n));
+        Self {
+            width,
+            height,
+            pixels,
+        }
+    }
+
+    /// This target's memory as a `width`×`height` target for a frame whose tiles
+    /// write every pixel: the pixels are left as they are (only a larger size
+    /// fills the new ones), so a caller that renders frame after frame into the
+    /// previous frame's image neither allocates nor clears one.
+    #[must_use]
+    pub(crate) fn reshaped_for_tiles(mut self, width: u32, height: u32) -> Self {
+        self.pixels.resize(width as usize * height as usize, [0; 4]);
+        self.width = width;
+        self.height = height;
+        self
     }
 
     /// A target holding `pixels` (row-major, row 0 first).
@@ -90,25 +119,46 @@ impl Target {
     }
 
     /// Splits the image into disjoint per-tile row slices, tile-row-major.
+    #[cfg(test)]
     pub(crate) fn tile_slots(&mut self) -> Vec<TileSlot<'_>> {
-        let ts = TILE_SIZE as usize;
-        let (w, h) = (self.width as usize, self.height as usize);
-        let (tx, ty) = (w.div_ceil(ts), h.div_ceil(ts));
-        let mut slots: Vec<TileSlot<'_>> = (0..tx * ty)
-            .map(|i| TileSlot {
-                x: ((i % tx) * ts) as u32,
-                y: ((i / tx) * ts) as u32,
-                rows: Vec::with_capacity(ts),
-            })
-            .collect();
-        for (y, row) in self.pixels.chunks_mut(w.max(1)).enumerate() {
-            let base = (y / ts) * tx;
-            for (i, seg) in row.chunks_mut(ts).enumerate() {
-                slots[base + i].rows.push(seg);
-            }
-        }
-        slots
+        let w = self.width as usize;
+        self.pixels
+            .chunks_mut(w * TILE_SIZE as usize)
+            .enumerate()
+            .flat_map(|(b, band)| band_slots(band, w, b))
+            .collect()
     }
+
+    /// The per-tile row slices of [`Self::tile_slots`] as a parallel iterator: each
+    /// band of `TILE_SIZE` rows is split into its tiles' slots inside the parallel
+    /// pass, not by one thread before it. Tiles come in no particular order; a
+    /// slot's `x` and `y` say which tile it is.
+    pub(crate) fn par_tile_slots(&mut self) -> impl ParallelIterator<Item = TileSlot<'_>> {
+        let w = self.width as usize;
+        self.pixels
+            .par_chunks_mut(w * TILE_SIZE as usize)
+            .enumerate()
+            .flat_map(move |(b, band)| band_slots(band, w, b))
+    }
+}
+
+/// The slots of the tiles of band `b` (image rows `b·TILE_SIZE..`), `band` being
+/// those rows of a `w` pixels wide image, left to right.
+fn band_slots(band: &mut [[u8; 4]], w: usize, b: usize) -> Vec<TileSlot<'_>> {
+    let ts = TILE_SIZE as usize;
+    let mut slots: Vec<TileSlot<'_>> = (0..w.div_ceil(ts))
+        .map(|i| TileSlot {
+            x: (i * ts) as u32,
+            y: (b * ts) as u32,
+            rows: Vec::with_capacity(ts),
+        })
+        .collect();
+    for row in band.chunks_mut(w) {
+        for (slot, seg) in slots.iter_mut().zip(row.chunks_mut(ts)) {
+            slot.rows.push(seg);
+        }
+    }
+    slots
 }
 
 /// One tile's share of the target: up to `TILE_SIZE` row segments.
@@ -146,5 +196,40 @@ mod tests {
             ),
             (128, 64, 6, 2)
         );
+    }
+
+    #[test]
+    fn parallel_tile_slots_are_the_serial_ones() {
+        let mut a = Target::new(130, 70, [0; 4]);
+        let mut b = Target::new(130, 70, [0; 4]);
+        let key = |s: &TileSlot<'_>| {
+            let rows: Vec<(usize, usize)> = s
+                .rows
+                .iter()
+                .map(|r| (r.as_ptr() as usize, r.len()))
+                .collect();
+            (s.y, s.x, rows)
+        };
+        let base = |t: &Target| t.pixels.as_ptr() as usize;
+        let (ba, bb) = (base(&a), base(&b));
+        let serial: Vec<_> = a.tile_slots().iter().map(key).collect();
+        let mut parallel: Vec<_> = b.par_tile_slots().map(|s| key(&s)).collect();
+        parallel.sort();
+        let offset = |v: Vec<(u32, u32, Vec<(usize, usize)>)>, base: usize| {
+            v.into_iter()
+                .map(|(y, x, rows)| (y, x, rows.into_iter().map(|(p, n)| (p - base, n)).collect()))
+                .collect::<Vec<(u32, u32, Vec<(usize, usize)>)>>()
+        };
+        assert_eq!(offset(serial, ba), offset(parallel, bb));
+    }
+
+    #[test]
+    fn reshaped_targets_take_the_new_size() {
+        let t = Target::for_tiles(5, 3);
+        assert_eq!((t.width(), t.height(), t.pixels().len()), (5, 3, 15));
+        let t = t.reshaped_for_tiles(7, 4);
+        assert_eq!((t.width(), t.height(), t.pixels().len()), (7, 4, 28));
+        let t = t.reshaped_for_tiles(2, 2);
+        assert_eq!((t.width(), t.height(), t.pixels().len()), (2, 2, 4));
     }
 }
