@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use serde::Serialize;
 
-use crate::render::{render_scene, FilterChoice, RenderOptions};
+use crate::render::{render_scene, render_scene_into, FilterChoice, RenderOptions};
 
 /// One timed configuration.
 #[derive(Clone, Debug, Serialize)]
@@ -56,15 +56,28 @@ pub fn bench_one(
     frames: usize,
 ) -> Result<BenchRow, crate::render::RenderError> {
     let filter = opts.filter;
+    // Each frame renders into the previous frame's image, as a renderer presenting
+    // frame after frame does (and as the llvmpipe peer's harness does): the frames
+    // allocate and clear no image.
+    let mut image = None;
+    let mut frame = || -> Result<_, crate::render::RenderError> {
+        let r = match image.take() {
+            Some(t) => render_scene_into(scene, opts, t)?,
+            None => render_scene(scene, opts)?,
+        };
+        let out = (r.frame.pixels_covered, r.time);
+        image = Some(r.image);
+        Ok(out)
+    };
     let mut covered = 0;
     for _ in 0..warmup {
-        covered = render_scene(scene, opts)?.frame.pixels_covered;
+        covered = frame()?.0;
     }
     let mut times = Vec::with_capacity(frames.max(1));
     for _ in 0..frames.max(1) {
-        let r = render_scene(scene, opts)?;
-        covered = r.frame.pixels_covered;
-        times.push(r.time);
+        let (c, t) = frame()?;
+        covered = c;
+        times.push(t);
     }
     let min_ms = times.iter().min().map_or(0.0, |d| d.as_secs_f64() * 1e3);
     let max_ms = times.iter().max().map_or(0.0, |d| d.as_secs_f64() * 1e3);
