@@ -156,9 +156,14 @@ pub fn render_into<S: QuadShader<N>, const N: usize>(
         };
         let tiles_x = tiles.bins.tiles_x as usize;
         let r = image
-            .par_tile_slots()
-            .map_init(new_scratch, |scratch, mut slot| {
-                let i = (slot.y / TILE_SIZE) as usize * tiles_x + (slot.x / TILE_SIZE) as usize;
+            .tile_slots()
+            .into_par_iter()
+            .enumerate()
+            .map_init(new_scratch, |scratch, (i, mut slot)| {
+                debug_assert_eq!(
+                    i,
+                    (slot.y / TILE_SIZE) as usize * tiles_x + (slot.x / TILE_SIZE) as usize
+                );
                 let r = tiles
                     .ctx
                     .render_tile(&tiles.bins.bins[i], &mut slot, scratch);

@@ -118,27 +118,18 @@ impl Target {
         self.pixels.iter().flatten().copied().collect()
     }
 
-    /// Splits the image into disjoint per-tile row slices, tile-row-major.
-    #[cfg(test)]
+    /// Splits the image into disjoint per-tile row slices, tile-row-major: each band
+    /// of `TILE_SIZE` rows is split into its tiles' slots in parallel, on the current
+    /// rayon pool, not by one thread before the tiles start.
     pub(crate) fn tile_slots(&mut self) -> Vec<TileSlot<'_>> {
         let w = self.width as usize;
-        self.pixels
-            .chunks_mut(w * TILE_SIZE as usize)
-            .enumerate()
-            .flat_map(|(b, band)| band_slots(band, w, b))
-            .collect()
-    }
-
-    /// The per-tile row slices of [`Self::tile_slots`] as a parallel iterator: each
-    /// band of `TILE_SIZE` rows is split into its tiles' slots inside the parallel
-    /// pass, not by one thread before it. Tiles come in no particular order; a
-    /// slot's `x` and `y` say which tile it is.
-    pub(crate) fn par_tile_slots(&mut self) -> impl ParallelIterator<Item = TileSlot<'_>> {
-        let w = self.width as usize;
-        self.pixels
+        let bands: Vec<Vec<TileSlot<'_>>> = self
+            .pixels
             .par_chunks_mut(w * TILE_SIZE as usize)
             .enumerate()
-            .flat_map(move |(b, band)| band_slots(band, w, b))
+            .map(|(b, band)| band_slots(band, w, b))
+            .collect();
+        bands.into_iter().flatten().collect()
     }
 }
 
@@ -198,29 +189,46 @@ mod tests {
         );
     }
 
+    /// The slots as one thread made them before: row by row, segment by segment.
+    fn serial_tile_slots(t: &mut Target) -> Vec<TileSlot<'_>> {
+        let ts = TILE_SIZE as usize;
+        let (w, h) = (t.width as usize, t.height as usize);
+        let (tx, ty) = (w.div_ceil(ts), h.div_ceil(ts));
+        let mut slots: Vec<TileSlot<'_>> = (0..tx * ty)
+            .map(|i| TileSlot {
+                x: ((i % tx) * ts) as u32,
+                y: ((i / tx) * ts) as u32,
+                rows: Vec::with_capacity(ts),
+            })
+            .collect();
+        for (y, row) in t.pixels.chunks_mut(w).enumerate() {
+            let base = (y / ts) * tx;
+            for (i, seg) in row.chunks_mut(ts).enumerate() {
+                slots[base + i].rows.push(seg);
+            }
+        }
+        slots
+    }
+
     #[test]
     fn parallel_tile_slots_are_the_serial_ones() {
-        let mut a = Target::new(130, 70, [0; 4]);
-        let mut b = Target::new(130, 70, [0; 4]);
-        let key = |s: &TileSlot<'_>| {
-            let rows: Vec<(usize, usize)> = s
-                .rows
-                .iter()
-                .map(|r| (r.as_ptr() as usize, r.len()))
-                .collect();
-            (s.y, s.x, rows)
-        };
-        let base = |t: &Target| t.pixels.as_ptr() as usize;
-        let (ba, bb) = (base(&a), base(&b));
-        let serial: Vec<_> = a.tile_slots().iter().map(key).collect();
-        let mut parallel: Vec<_> = b.par_tile_slots().map(|s| key(&s)).collect();
-        parallel.sort();
-        let offset = |v: Vec<(u32, u32, Vec<(usize, usize)>)>, base: usize| {
-            v.into_iter()
-                .map(|(y, x, rows)| (y, x, rows.into_iter().map(|(p, n)| (p - base, n)).collect()))
-                .collect::<Vec<(u32, u32, Vec<(usize, usize)>)>>()
-        };
-        assert_eq!(offset(serial, ba), offset(parallel, bb));
+        for (w, h) in [(130, 70), (64, 64), (1, 1), (200, 129)] {
+            let mut a = Target::new(w, h, [0; 4]);
+            let mut b = Target::new(w, h, [0; 4]);
+            // Each slot as (x, y, [(offset of the row in the image, length)]).
+            let key =
+                |slots: Vec<TileSlot<'_>>, base: usize| -> Vec<(u32, u32, Vec<(usize, usize)>)> {
+                    slots
+                        .iter()
+                        .map(|s| {
+                            let rows = s.rows.iter().map(|r| (r.as_ptr() as usize - base, r.len()));
+                            (s.x, s.y, rows.collect())
+                        })
+                        .collect()
+                };
+            let (ba, bb) = (a.pixels.as_ptr() as usize, b.pixels.as_ptr() as usize);
+            assert_eq!(key(serial_tile_slots(&mut a), ba), key(b.tile_slots(), bb));
+        }
     }
 
     #[test]
