@@ -210,24 +210,30 @@ mod tests {
         slots
     }
 
+    /// A slot's tile and rows: (x, y, [(offset of the row in the image, length)]).
+    type SlotLayout = (u32, u32, Vec<(usize, usize)>);
+
+    /// The layout of `slots` in an image starting at address `base`.
+    fn slot_layout(slots: &[TileSlot<'_>], base: usize) -> Vec<SlotLayout> {
+        slots
+            .iter()
+            .map(|s| {
+                let rows = s.rows.iter().map(|r| (r.as_ptr() as usize - base, r.len()));
+                (s.x, s.y, rows.collect())
+            })
+            .collect()
+    }
+
     #[test]
     fn parallel_tile_slots_are_the_serial_ones() {
         for (w, h) in [(130, 70), (64, 64), (1, 1), (200, 129)] {
             let mut a = Target::new(w, h, [0; 4]);
             let mut b = Target::new(w, h, [0; 4]);
-            // Each slot as (x, y, [(offset of the row in the image, length)]).
-            let key =
-                |slots: Vec<TileSlot<'_>>, base: usize| -> Vec<(u32, u32, Vec<(usize, usize)>)> {
-                    slots
-                        .iter()
-                        .map(|s| {
-                            let rows = s.rows.iter().map(|r| (r.as_ptr() as usize - base, r.len()));
-                            (s.x, s.y, rows.collect())
-                        })
-                        .collect()
-                };
             let (ba, bb) = (a.pixels.as_ptr() as usize, b.pixels.as_ptr() as usize);
-            assert_eq!(key(serial_tile_slots(&mut a), ba), key(b.tile_slots(), bb));
+            assert_eq!(
+                slot_layout(&serial_tile_slots(&mut a), ba),
+                slot_layout(&b.tile_slots(), bb)
+            );
         }
     }
 
