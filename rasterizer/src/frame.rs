@@ -147,12 +147,12 @@ pub fn render_into<S: QuadShader<N>, const N: usize>(
 ) -> Result<Frame<S::Local>, FrameError> {
     let (mut stats, (image, (tile_stats, local))) = with_grid_tiles(settings, draws, |tiles| {
         // Every tile writes its own rows, clear colour included, so the image needs
-        // no clear: the pixels of a reused target stay as they are until then, and a
-        // new one is zeroed in parallel.
+        // no clear: a new one is zeroed memory, a reused one keeps its old pixels
+        // until its tiles overwrite them.
         let (w, h) = (settings.width, settings.height);
         let mut image = match target {
             Some(t) => t.reshaped_for_tiles(w, h),
-            None => Target::for_tiles(w, h),
+            None => Target::new(w, h, [0; 4]),
         };
         let tiles_x = tiles.bins.tiles_x as usize;
         let r = image

@@ -1,7 +1,5 @@
 //! Render targets: the frame's RGBA8 colour image and the per-tile working buffers.
 
-use rayon::prelude::*;
-
 use crate::bin::TILE_SIZE;
 
 /// An RGBA8 image, row 0 at the top.
@@ -29,21 +27,6 @@ impl Target {
             width,
             height,
             pixels: vec![clear; width as usize * height as usize],
-        }
-    }
-
-    /// A `width`×`height` target for a frame whose tiles write every pixel: zeroed
-    /// on the current rayon pool, in parallel, instead of by one thread before the
-    /// tiles start (8 MB at 1920x1080).
-    #[must_use]
-    pub(crate) fn for_tiles(width: u32, height: u32) -> Self {
-        let n = width as usize * height as usize;
-        let mut pixels = Vec::with_capacity(n);
-        pixels.par_extend(rayon::iter::repeat_n([0; 4], n));
-        Self {
-            width,
-            height,
-            pixels,
         }
     }
 
@@ -118,38 +101,26 @@ impl Target {
         self.pixels.iter().flatten().copied().collect()
     }
 
-    /// Splits the image into disjoint per-tile row slices, tile-row-major: each band
-    /// of `TILE_SIZE` rows is split into its tiles' slots in parallel, on the current
-    /// rayon pool, not by one thread before the tiles start.
+    /// Splits the image into disjoint per-tile row slices, tile-row-major.
     pub(crate) fn tile_slots(&mut self) -> Vec<TileSlot<'_>> {
-        let w = self.width as usize;
-        let bands: Vec<Vec<TileSlot<'_>>> = self
-            .pixels
-            .par_chunks_mut(w * TILE_SIZE as usize)
-            .enumerate()
-            .map(|(b, band)| band_slots(band, w, b))
+        let ts = TILE_SIZE as usize;
+        let (w, h) = (self.width as usize, self.height as usize);
+        let (tx, ty) = (w.div_ceil(ts), h.div_ceil(ts));
+        let mut slots: Vec<TileSlot<'_>> = (0..tx * ty)
+            .map(|i| TileSlot {
+                x: ((i % tx) * ts) as u32,
+                y: ((i / tx) * ts) as u32,
+                rows: Vec::with_capacity(ts),
+            })
             .collect();
-        bands.into_iter().flatten().collect()
-    }
-}
-
-/// The slots of the tiles of band `b` (image rows `b·TILE_SIZE..`), `band` being
-/// those rows of a `w` pixels wide image, left to right.
-fn band_slots(band: &mut [[u8; 4]], w: usize, b: usize) -> Vec<TileSlot<'_>> {
-    let ts = TILE_SIZE as usize;
-    let mut slots: Vec<TileSlot<'_>> = (0..w.div_ceil(ts))
-        .map(|i| TileSlot {
-            x: (i * ts) as u32,
-            y: (b * ts) as u32,
-            rows: Vec::with_capacity(ts),
-        })
-        .collect();
-    for row in band.chunks_mut(w) {
-        for (slot, seg) in slots.iter_mut().zip(row.chunks_mut(ts)) {
-            slot.rows.push(seg);
+        for (y, row) in self.pixels.chunks_mut(w.max(1)).enumerate() {
+            let base = (y / ts) * tx;
+            for (i, seg) in row.chunks_mut(ts).enumerate() {
+                slots[base + i].rows.push(seg);
+            }
         }
+        slots
     }
-    slots
 }
 
 /// One tile's share of the target: up to `TILE_SIZE` row segments.
@@ -189,59 +160,9 @@ mod tests {
         );
     }
 
-    /// The slots as one thread made them before: row by row, segment by segment.
-    fn serial_tile_slots(t: &mut Target) -> Vec<TileSlot<'_>> {
-        let ts = TILE_SIZE as usize;
-        let (w, h) = (t.width as usize, t.height as usize);
-        let (tx, ty) = (w.div_ceil(ts), h.div_ceil(ts));
-        let mut slots: Vec<TileSlot<'_>> = (0..tx * ty)
-            .map(|i| TileSlot {
-                x: ((i % tx) * ts) as u32,
-                y: ((i / tx) * ts) as u32,
-                rows: Vec::with_capacity(ts),
-            })
-            .collect();
-        for (y, row) in t.pixels.chunks_mut(w).enumerate() {
-            let base = (y / ts) * tx;
-            for (i, seg) in row.chunks_mut(ts).enumerate() {
-                slots[base + i].rows.push(seg);
-            }
-        }
-        slots
-    }
-
-    /// A slot's tile and rows: (x, y, [(offset of the row in the image, length)]).
-    type SlotLayout = (u32, u32, Vec<(usize, usize)>);
-
-    /// The layout of `slots` in an image starting at address `base`.
-    fn slot_layout(slots: &[TileSlot<'_>], base: usize) -> Vec<SlotLayout> {
-        slots
-            .iter()
-            .map(|s| {
-                let rows = s.rows.iter().map(|r| (r.as_ptr() as usize - base, r.len()));
-                (s.x, s.y, rows.collect())
-            })
-            .collect()
-    }
-
-    #[test]
-    fn parallel_tile_slots_are_the_serial_ones() {
-        for (w, h) in [(130, 70), (64, 64), (1, 1), (200, 129)] {
-            let mut a = Target::new(w, h, [0; 4]);
-            let mut b = Target::new(w, h, [0; 4]);
-            let (ba, bb) = (a.pixels.as_ptr() as usize, b.pixels.as_ptr() as usize);
-            assert_eq!(
-                slot_layout(&serial_tile_slots(&mut a), ba),
-                slot_layout(&b.tile_slots(), bb)
-            );
-        }
-    }
-
     #[test]
     fn reshaped_targets_take_the_new_size() {
-        let t = Target::for_tiles(5, 3);
-        assert_eq!((t.width(), t.height(), t.pixels().len()), (5, 3, 15));
-        let t = t.reshaped_for_tiles(7, 4);
+        let t = Target::new(5, 3, [0; 4]).reshaped_for_tiles(7, 4);
         assert_eq!((t.width(), t.height(), t.pixels().len()), (7, 4, 28));
         let t = t.reshaped_for_tiles(2, 2);
         assert_eq!((t.width(), t.height(), t.pixels().len()), (2, 2, 4));
