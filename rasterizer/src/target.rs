@@ -30,6 +30,18 @@ impl Target {
         }
     }
 
+    /// This target's memory as a `width`×`height` target for a frame whose tiles
+    /// write every pixel: the pixels are left as they are (only a larger size
+    /// fills the new ones), so a caller that renders frame after frame into the
+    /// previous frame's image neither allocates nor clears one.
+    #[must_use]
+    pub(crate) fn reshaped_for_tiles(mut self, width: u32, height: u32) -> Self {
+        self.pixels.resize(width as usize * height as usize, [0; 4]);
+        self.width = width;
+        self.height = height;
+        self
+    }
+
     /// A target holding `pixels` (row-major, row 0 first).
     ///
     /// # Panics
@@ -146,5 +158,13 @@ mod tests {
             ),
             (128, 64, 6, 2)
         );
+    }
+
+    #[test]
+    fn reshaped_targets_take_the_new_size() {
+        let t = Target::new(5, 3, [0; 4]).reshaped_for_tiles(7, 4);
+        assert_eq!((t.width(), t.height(), t.pixels().len()), (7, 4, 28));
+        let t = t.reshaped_for_tiles(2, 2);
+        assert_eq!((t.width(), t.height(), t.pixels().len()), (2, 2, 4));
     }
 }
