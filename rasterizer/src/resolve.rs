@@ -1411,10 +1411,21 @@ fn msaa_rows<D: RowDecode>(
     let (w, n) = (buf.width() as usize, buf.samples());
     let (wi, hi) = (i64::from(buf.width()), i64::from(buf.height()));
     let mut pixels = vec![[0u8; 4]; w * buf.height() as usize];
+    // The rows any output row's taps reach, relative to it.
+    let reach = ty.iter().fold((i64::MAX, i64::MIN), |(lo, hi), t| {
+        (lo.min(t.first), hi.max(t.first + t.w.len() as i64 - 1))
+    });
     pixels.par_chunks_mut(w).enumerate().for_each_init(
         || (vec![Vec4::ZERO; w], vec![Vec4::ZERO; w], vec![0f32; w]),
         |(v, acc, wsum), (y, orow)| {
             let y = y as i64;
+            let rows = (y + reach.0).max(0)..(y + reach.1 + 1).min(hi);
+            if let Some(c) = uniform_rows(buf, rows) {
+                // Every tap reads `c`: the weighted mean is `c` (the f32 sums below
+                // give `c` for every constant window, tested for all 256 levels).
+                orow.fill(c);
+                return;
+            }
             acc.fill(Vec4::ZERO);
             wsum.fill(0.0);
             for s in 0..n {
@@ -1469,6 +1480,19 @@ fn msaa_rows<D: RowDecode>(
     pixels
 }
 
+/// The one value every sample of `rows` has, if there is one (a background band).
+fn uniform_rows(buf: &SampleBuffer, rows: std::ops::Range<i64>) -> Option<[u8; 4]> {
+    let mut rows = rows.map(|r| buf.row(r as u32));
+    let first = rows.next()?;
+    let c = *first.first()?;
+    // Whole blocks compared without an early exit (vectorised), a block at a time.
+    let same = |r: &[[u8; 4]]| {
+        r.chunks(64)
+            .all(|b| b.iter().fold(true, |a, &p| a & (p == c)))
+    };
+    (same(first) && rows.all(same)).then_some(c)
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
@@ -1519,6 +1543,66 @@ pub(crate) mod tests {
                     t.pixels().iter().all(|&p| p == [1, 128, 254, 7]),
                     "{kernel}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn msaa_constant_windows_give_their_level_and_uniform_rows_match() {
+        // One column of noise keeps every row off the uniform-rows shortcut, so the
+        // f32 sums run; every pixel whose taps all read level `c` must come out `c`,
+        // for all 256 levels, both encodings, 2/4/8 samples, every filter: what the
+        // shortcut writes without summing.
+        let noise = noise(40, 6, 8);
+        for n in [2usize, 4, 8] {
+            let offs = crate::positions::MsaaOffsets::standard(n as u32).unwrap();
+            for kernel in kernels() {
+                for enc in [Encoding::Linear, Encoding::Srgb] {
+                    for c in 0..=255u8 {
+                        let p = [c, 255 - c, c / 3, c.wrapping_mul(7)];
+                        let mut data = vec![p; 40 * 6 * n];
+                        for y in 0..6 {
+                            for s in 0..n {
+                                data[(y * 40) * n + s] = noise.row(y as u32)[s];
+                            }
+                        }
+                        let buf = SampleBuffer::from_vec(40, 6, n, data).unwrap();
+                        let t = resolve_pixels(&buf, offs.as_slice(), &kernel, enc).unwrap();
+                        for (i, &q) in t.pixels().iter().enumerate() {
+                            if i % 40 >= 10 {
+                                assert_eq!(q, p, "{kernel} {enc:?} n={n} c={c} pixel {i}");
+                            }
+                        }
+                    }
+                }
+                // Uniform bands above and below three noise rows, against the same
+                // buffer with noise in column 0 of every row too (so no row takes the
+                // shortcut): away from column 0 the outputs must be equal, the rows
+                // far from the band taking the shortcut in the first.
+                let bg = [9u8, 99, 199, 255];
+                let mut banded = vec![bg; 40 * 30 * n];
+                for y in 12..15 {
+                    for x in 0..40 * n {
+                        banded[y * 40 * n + x] = noise.row((y % 6) as u32)[x % (40 * 8)];
+                    }
+                }
+                let mut marked = banded.clone();
+                for y in 0..30 {
+                    marked[y * 40 * n] = noise.row((y % 6) as u32)[1];
+                }
+                for enc in [Encoding::Linear, Encoding::Srgb] {
+                    let [a, b] = [&banded, &marked].map(|d| {
+                        let buf = SampleBuffer::from_vec(40, 30, n, d.clone()).unwrap();
+                        resolve_pixels(&buf, offs.as_slice(), &kernel, enc).unwrap()
+                    });
+                    for (i, (p, q)) in a.pixels().iter().zip(b.pixels()).enumerate() {
+                        if i % 40 >= 10 {
+                            assert_eq!(p, q, "{kernel} {enc:?} n={n} pixel {i}");
+                        }
+                    }
+                    assert!(a.pixels()[..40].iter().all(|&q| q == bg));
+                    assert!(a.pixels()[13 * 40..14 * 40].iter().any(|&q| q != bg));
+                }
             }
         }
     }
