@@ -1411,78 +1411,123 @@ fn msaa_rows<D: RowDecode>(
     let (w, n) = (buf.width() as usize, buf.samples());
     let (wi, hi) = (i64::from(buf.width()), i64::from(buf.height()));
     let mut pixels = vec![[0u8; 4]; w * buf.height() as usize];
-    // The rows any output row's taps reach, relative to it.
-    let reach = ty.iter().fold((i64::MAX, i64::MIN), |(lo, hi), t| {
-        (lo.min(t.first), hi.max(t.first + t.w.len() as i64 - 1))
-    });
+    // The rows and columns any output pixel's taps reach, relative to it.
+    let span = |t: &[PlaneTaps]| {
+        t.iter().fold((i64::MAX, i64::MIN), |(lo, hi), t| {
+            (lo.min(t.first), hi.max(t.first + t.w.len() as i64 - 1))
+        })
+    };
+    let (reach_x, reach_y) = (span(tx), span(ty));
     pixels.par_chunks_mut(w).enumerate().for_each_init(
-        || (vec![Vec4::ZERO; w], vec![Vec4::ZERO; w], vec![0f32; w]),
-        |(v, acc, wsum), (y, orow)| {
+        || {
+            let z = vec![Vec4::ZERO; w];
+            (z.clone(), z, vec![0f32; w], Vec::new())
+        },
+        |(v, acc, wsum, spans), (y, orow)| {
             let y = y as i64;
-            let rows = (y + reach.0).max(0)..(y + reach.1 + 1).min(hi);
-            if let Some(c) = uniform_rows(buf, rows) {
-                // Every tap reads `c`: the weighted mean is `c` (the f32 sums below
-                // give `c` for every constant window, tested for all 256 levels).
-                orow.fill(c);
+            let rows = (y + reach_y.0).max(0)..(y + reach_y.1 + 1).min(hi);
+            // Chunks of outputs whose taps all read one colour (a background) are
+            // that colour: the sums below give `c` for every constant window (tested
+            // for all 256 levels). The others, merged into spans, are summed.
+            spans.clear();
+            for x0 in (0..w).step_by(MSAA_CHUNK) {
+                let x1 = (x0 + MSAA_CHUNK).min(w);
+                let c0 = (x0 as i64 + reach_x.0).clamp(0, wi);
+                let c1 = (x1 as i64 + reach_x.1).clamp(c0, wi);
+                let (c0, c1) = (c0 as usize, c1 as usize);
+                match uniform_block(buf, rows.clone(), c0 * n..c1 * n) {
+                    Some(c) => orow[x0..x1].fill(c),
+                    None => match spans.last_mut() {
+                        Some((_, end)) if *end == x0 => *end = x1,
+                        _ => spans.push((x0, x1)),
+                    },
+                }
+            }
+            if spans.is_empty() {
                 return;
             }
             acc.fill(Vec4::ZERO);
             wsum.fill(0.0);
             for s in 0..n {
                 let (px, py) = (&tx[s], &ty[s]);
+                let len = px.w.len() as i64;
+                // The columns of `v` a span's outputs read.
+                let cols = |&(xa, xb): &(usize, usize)| {
+                    let ca = (xa as i64 + px.first).clamp(0, wi);
+                    let cb = (xb as i64 + px.first + len - 1).clamp(ca, wi);
+                    ca as usize..cb as usize
+                };
                 // Vertical: v[x] = Σ_dy k(dy + oy)·sample(x, y + dy, s).
-                v.fill(Vec4::ZERO);
+                for sp in spans.iter() {
+                    v[cols(sp)].fill(Vec4::ZERO);
+                }
                 let mut wy = 0.0;
                 for j in py.valid(y, hi) {
                     let row = buf.row((y + py.first + j as i64) as u32);
                     let kw = py.w[j];
                     wy += kw;
-                    for (vx, cell) in v.iter_mut().zip(row.chunks_exact(n)) {
-                        *vx = decode.get(cell[s]).mul_add(Vec4::splat(kw), *vx);
+                    for sp in spans.iter() {
+                        let c = cols(sp);
+                        let cells = row[c.start * n..c.end * n].chunks_exact(n);
+                        for (vx, cell) in v[c].iter_mut().zip(cells) {
+                            *vx = decode.get(cell[s]).mul_add(Vec4::splat(kw), *vx);
+                        }
                     }
                 }
                 // Horizontal: acc[x] += Σ_dx k(dx + ox)·v[x + dx]. Interior
                 // outputs (every tap inside the row) skip the range clamps.
-                let len = px.w.len() as i64;
                 let (lo, hi_x) = (
                     (-px.first).clamp(0, wi),
                     (wi - px.first - len + 1).clamp(0, wi),
                 );
                 let full: f32 = px.w.iter().sum();
                 let hi_x = hi_x.max(lo);
-                for x in (0..lo).chain(hi_x..wi) {
-                    let base = (x + px.first) as usize;
-                    let (mut sum, mut wx) = (Vec4::ZERO, 0.0);
-                    for i in px.valid(x, wi) {
-                        sum = v[base + i].mul_add(Vec4::splat(px.w[i]), sum);
-                        wx += px.w[i];
+                for &(xa, xb) in spans.iter() {
+                    let (xa, xb) = (xa as i64, xb as i64);
+                    for x in (xa..xb.min(lo)).chain(xa.max(hi_x)..xb) {
+                        let base = (x + px.first) as usize;
+                        let (mut sum, mut wx) = (Vec4::ZERO, 0.0);
+                        for i in px.valid(x, wi) {
+                            sum = v[base + i].mul_add(Vec4::splat(px.w[i]), sum);
+                            wx += px.w[i];
+                        }
+                        acc[x as usize] += sum;
+                        wsum[x as usize] += wx * wy;
                     }
-                    acc[x as usize] += sum;
-                    wsum[x as usize] += wx * wy;
-                }
-                for x in lo..hi_x {
-                    let base = (x + px.first) as usize;
-                    let mut sum = Vec4::ZERO;
-                    for (&vv, &k) in v[base..base + px.w.len()].iter().zip(&px.w) {
-                        sum = vv.mul_add(Vec4::splat(k), sum);
+                    for x in xa.max(lo)..xb.min(hi_x) {
+                        let base = (x + px.first) as usize;
+                        let mut sum = Vec4::ZERO;
+                        for (&vv, &k) in v[base..base + px.w.len()].iter().zip(&px.w) {
+                            sum = vv.mul_add(Vec4::splat(k), sum);
+                        }
+                        acc[x as usize] += sum;
+                        wsum[x as usize] += full * wy;
                     }
-                    acc[x as usize] += sum;
-                    wsum[x as usize] += full * wy;
                 }
             }
             // Interior sums are > 0 (checked above); a border pixel keeps at
             // least its own samples' weights, so this is a guard, not a path.
-            for ((o, &a), &ws) in orow.iter_mut().zip(acc.iter()).zip(wsum.iter()) {
-                *o = decode.finish(if ws > 0.0 { a / ws } else { Vec4::ZERO });
+            for &(xa, xb) in spans.iter() {
+                for x in xa..xb {
+                    let (a, ws) = (acc[x], wsum[x]);
+                    orow[x] = decode.finish(if ws > 0.0 { a / ws } else { Vec4::ZERO });
+                }
             }
         },
     );
     pixels
 }
 
-/// The one value every sample of `rows` has, if there is one (a background band).
-fn uniform_rows(buf: &SampleBuffer, rows: std::ops::Range<i64>) -> Option<[u8; 4]> {
-    let mut rows = rows.map(|r| buf.row(r as u32));
+/// Outputs per chunk of the MSAA resolve's background test.
+const MSAA_CHUNK: usize = 64;
+
+/// The one value every cell `cells` of `rows` has, if there is one (a background).
+fn uniform_block(
+    buf: &SampleBuffer,
+    rows: std::ops::Range<i64>,
+    cells: std::ops::Range<usize>,
+) -> Option<[u8; 4]> {
+    let mut rows = rows.map(|r| &buf.row(r as u32)[cells.clone()]);
     let first = rows.next()?;
     let c = *first.first()?;
     // Whole blocks compared without an early exit (vectorised), a block at a time.
@@ -1548,9 +1593,9 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn msaa_constant_windows_give_their_level_and_uniform_rows_match() {
-        // One column of noise keeps every row off the uniform-rows shortcut, so the
-        // f32 sums run; every pixel whose taps all read level `c` must come out `c`,
+    fn msaa_constant_windows_give_their_level_and_uniform_chunks_match() {
+        // One column of noise keeps every output off the uniform-chunk shortcut (40
+        // wide: one chunk a row), so the f32 sums run; every pixel whose taps all read level `c` must come out `c`,
         // for all 256 levels, both encodings, 2/4/8 samples, every filter: what the
         // shortcut writes without summing.
         let noise = noise(40, 6, 8);
@@ -1575,33 +1620,51 @@ pub(crate) mod tests {
                         }
                     }
                 }
-                // Uniform bands above and below three noise rows, against the same
-                // buffer with noise in column 0 of every row too (so no row takes the
-                // shortcut): away from column 0 the outputs must be equal, the rows
-                // far from the band taking the shortcut in the first.
+                // Background around a noise band (rows 12..15) and a noise blob
+                // (rows 20..23, column 63, the last of a chunk, and columns 150..160),
+                // 200 wide (four chunks of the background test), against the same
+                // buffer with noise in every chunk's middle column of every row (so
+                // nothing takes the shortcut): away from those columns the outputs
+                // must be equal.
+                let (bw, bh) = (200usize, 30usize);
                 let bg = [9u8, 99, 199, 255];
-                let mut banded = vec![bg; 40 * 30 * n];
-                for y in 12..15 {
-                    for x in 0..40 * n {
-                        banded[y * 40 * n + x] = noise.row((y % 6) as u32)[x % (40 * 8)];
+                let mut banded = vec![bg; bw * bh * n];
+                let nz = |x: usize, y: usize| noise.row((y % 6) as u32)[x % (40 * 8)];
+                for y in 0..bh {
+                    for x in 0..bw * n {
+                        let px = x / n;
+                        let blob = px == 63 || (150..160).contains(&px);
+                        if (12..15).contains(&y) || ((20..23).contains(&y) && blob) {
+                            banded[y * bw * n + x] = nz(x, y);
+                        }
                     }
                 }
                 let mut marked = banded.clone();
-                for y in 0..30 {
-                    marked[y * 40 * n] = noise.row((y % 6) as u32)[1];
+                for y in 0..bh {
+                    for x in (MSAA_CHUNK / 2..bw).step_by(MSAA_CHUNK) {
+                        marked[(y * bw + x) * n] = nz(x + 1, y);
+                    }
                 }
                 for enc in [Encoding::Linear, Encoding::Srgb] {
                     let [a, b] = [&banded, &marked].map(|d| {
-                        let buf = SampleBuffer::from_vec(40, 30, n, d.clone()).unwrap();
+                        let buf =
+                            SampleBuffer::from_vec(bw as u32, bh as u32, n, d.clone()).unwrap();
                         resolve_pixels(&buf, offs.as_slice(), &kernel, enc).unwrap()
                     });
                     for (i, (p, q)) in a.pixels().iter().zip(b.pixels()).enumerate() {
-                        if i % 40 >= 10 {
+                        let off = (i % bw % MSAA_CHUNK).abs_diff(MSAA_CHUNK / 2);
+                        if off > 12 {
                             assert_eq!(p, q, "{kernel} {enc:?} n={n} pixel {i}");
                         }
                     }
-                    assert!(a.pixels()[..40].iter().all(|&q| q == bg));
-                    assert!(a.pixels()[13 * 40..14 * 40].iter().any(|&q| q != bg));
+                    assert!(a.pixels()[..bw].iter().all(|&q| q == bg));
+                    assert!(a.pixels()[13 * bw..14 * bw].iter().any(|&q| q != bg));
+                    assert!(a.pixels()[21 * bw + 150..21 * bw + 160]
+                        .iter()
+                        .any(|&q| q != bg));
+                    assert!(a.pixels()[21 * bw + 20..21 * bw + 40]
+                        .iter()
+                        .all(|&q| q == bg));
                 }
             }
         }
