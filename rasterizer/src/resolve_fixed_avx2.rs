@@ -5,10 +5,19 @@
 //! Both are exact integer sums (`vpmaddwd`: two `i16 × i16` products added in `i32`),
 //! so the order of the terms does not matter and the results equal the scalar model's
 //! ([`super::model`], tested bit for bit). The entry points take an [`Avx2`] token, which
-//! exists only once `is_x86_feature_detected!("avx2")` has said yes; the kernels carry
-//! `#[target_feature(enable = "avx2")]`, so the intrinsics are safe inside them, and the
-//! entry points call them in `unsafe` blocks justified by the token. Every load and
-//! store goes through a fixed-size array reference, so it is in bounds by type.
+//! exists only once `is_x86_feature_detected!("avx2")` has said yes, or a [`Vnni`] token
+//! (AVX2 and AVX-512 VNNI with VL), whose instantiations multiply and accumulate with one
+//! `vpdpwssd` ([`madd_acc`]); the kernels carry `#[target_feature(enable = "avx2")]`, so
+//! the intrinsics are safe inside them, and the entry points call them in `unsafe`
+//! blocks justified by the token. Loads and stores go through fixed-size array
+//! references (in bounds by type) or, in the unrolled groups and the uniform test,
+//! through pointers into a slice whose length was checked first (each `// SAFETY:`
+//! comment gives the bound).
+//!
+//! A chunk whose samples are one colour per row is written as `64·c` without the taps
+//! ([`uniform_pair`], or the renderer's [`KnownTiles`]); each filtered pair ends with
+//! one flag and colour per chunk, which lets [`vertical_avx2`] write whole 16-output
+//! groups of one colour directly.
 #![allow(unsafe_code)]
 
 use core::arch::x86_64::*;
@@ -25,9 +34,10 @@ impl Avx2 {
     }
 
     /// Filters the sample rows `2m`, `2m + 1` (`4·K·W` bytes each) horizontally into
-    /// the pair `dst` (`4·W` values, each an `i16` pair: low half the even row),
-    /// prefetching the rows of the next pair. `row16` is scratch of [`HTaps::scratch`]
-    /// values.
+    /// the pair `dst` ([`HTaps::pair_len`] values: `4·W`, each an `i16` pair, low half
+    /// the even row, then the chunk flags), prefetching the rows of the next pair.
+    /// `known` says which tiles the renderer knows to be one colour. `row16` is scratch
+    /// of [`HTaps::scratch`] values.
     pub(super) fn horizontal(
         self,
         rows: [&[u8]; 2],
