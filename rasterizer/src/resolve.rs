@@ -1842,7 +1842,7 @@ pub(crate) mod tests {
                 taken += 1;
                 let want = fixed::model(&buf, k as usize, &tx, &ty);
                 vectors.insert((k, fixed::interior_vectors(&tx, k as usize)));
-                for cpu in fixed::Cpu::all() {
+                for cpu in fixed::Cpu::forms() {
                     let t = fixed::resolve_on(cpu, &buf, k as usize, &tx, &ty);
                     assert!(t == want, "{kernel} {w}x{h} K={k} {cpu:?}");
                 }
@@ -1901,7 +1901,7 @@ pub(crate) mod tests {
                     continue;
                 }
                 let want = fixed::model(&buf, k as usize, &tx, &ty);
-                for cpu in fixed::Cpu::all() {
+                for cpu in fixed::Cpu::forms() {
                     let t = fixed::resolve_on(cpu, &buf, k as usize, &tx, &ty);
                     assert!(t == want, "{kernel} {w}x{h} K={k} {cpu:?}");
                 }

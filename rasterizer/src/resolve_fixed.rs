@@ -103,9 +103,6 @@ struct HTaps {
     fast_vectors: usize,
     /// Samples per output.
     k: usize,
-    /// Per 16-output group of the vertical pass: the horizontal chunk it lies inside
-    /// (whose uniform-colour flag it can use), or `u32::MAX`.
-    group_chunk: Vec<u32>,
 }
 
 impl HTaps {
@@ -125,7 +122,6 @@ impl HTaps {
             fast_voff: 0,
             fast_vectors: 0,
             k,
-            group_chunk: Vec::new(),
         };
         let mut q = Vec::new();
         // The previous output's window relative to its own position and its
@@ -192,18 +188,16 @@ impl HTaps {
             t.fast_voff = t.voff[a];
             t.fast_vectors = t.vectors[a];
         }
-        let (a, end) = t.chunked();
-        t.group_chunk = (0..n / 16)
-            .map(|g| {
-                let (x0, x1) = (16 * g, 16 * g + 16);
-                let i = x0.checked_sub(a).map(|d| d / CHUNK);
-                match i {
-                    Some(i) if x1 <= (a + CHUNK * (i + 1)).min(end) => i as u32,
-                    _ => u32::MAX,
-                }
-            })
-            .collect();
         t
+    }
+
+    /// The horizontal chunk that holds all of `outputs`, if one does (the vertical
+    /// pass may then use its uniform-colour flag).
+    #[inline]
+    fn chunk_of(&self, outputs: std::ops::Range<usize>) -> Option<usize> {
+        let (a, end) = self.chunked();
+        let i = outputs.start.checked_sub(a)? / CHUNK;
+        (outputs.end <= (a + CHUNK * (i + 1)).min(end)).then_some(i)
     }
 
     /// The outputs the horizontal pass takes in chunks of [`CHUNK`]: the interior
@@ -456,63 +450,17 @@ pub(super) fn model(buf: &SampleBuffer, k: usize, tx: &AxisTaps, ty: &AxisTaps) 
     out
 }
 
-/// The SIMD form of the passes, chosen once per resolve: [`avx2::Vnni`] where the CPU
-/// has AVX-512 VNNI, else [`avx2::Avx2`]; uninhabited where neither exists, so a
-/// [`Plan`] cannot be made there.
+/// The CPU token of the passes (AVX2, with or without VNNI: [`avx2::Avx2`]), chosen once
+/// per resolve; uninhabited where they do not exist, so a [`Plan`] cannot be made there.
 #[cfg(target_arch = "x86_64")]
-#[derive(Clone, Copy, Debug)]
-pub(super) enum Cpu {
-    Avx2(avx2::Avx2),
-    Vnni(avx2::Vnni),
-}
+pub(super) type Cpu = avx2::Avx2;
 #[cfg(not(target_arch = "x86_64"))]
 #[derive(Clone, Copy, Debug)]
 pub(super) enum Cpu {}
 
-#[cfg(target_arch = "x86_64")]
-impl Cpu {
-    /// The fastest form this CPU runs.
-    fn detect() -> Option<Self> {
-        avx2::Vnni::detect()
-            .map(Self::Vnni)
-            .or_else(|| avx2::Avx2::detect().map(Self::Avx2))
-    }
-
-    /// Every form this CPU runs (the tests hold each to the scalar model).
-    #[cfg(test)]
-    pub(super) fn all() -> Vec<Self> {
-        let a = avx2::Avx2::detect().map(Self::Avx2);
-        a.into_iter()
-            .chain(avx2::Vnni::detect().map(Self::Vnni))
-            .collect()
-    }
-
-    fn horizontal(
-        self,
-        rows: [&[u8]; 2],
-        ahead: Option<[&[u8]; 2]>,
-        known: KnownTiles<'_>,
-        row16: &mut [i16],
-        taps: &HTaps,
-        dst: &mut [i32],
-    ) {
-        match self {
-            Self::Avx2(c) => c.horizontal(rows, ahead, known, row16, taps, dst),
-            Self::Vnni(c) => c.horizontal(rows, ahead, known, row16, taps, dst),
-        }
-    }
-
-    fn vertical(self, pairs: &[&[i32]], w: &[i32], taps: &HTaps, out: &mut [[u8; 4]]) {
-        match self {
-            Self::Avx2(c) => c.vertical(pairs, w, taps, out),
-            Self::Vnni(c) => c.vertical(pairs, w, taps, out),
-        }
-    }
-}
-
 #[cfg(all(test, not(target_arch = "x86_64")))]
 impl Cpu {
-    pub(super) fn all() -> Vec<Self> {
+    pub(super) fn forms() -> Vec<Self> {
         Vec::new()
     }
 }
@@ -615,11 +563,12 @@ mod speed {
     use super::*;
     use texunit::kernel::Kernel1d;
 
-    /// Nanoseconds of the horizontal pass per output pixel and sample row, per SIMD form,
-    /// on two 1920-pixel 4x4 rows that stay in L1/L2 (the fastest of 40 short runs, so
-    /// that some run undisturbed on a shared machine):
-    /// `cargo test --release -p rasterizer --lib horizontal_speed -- --ignored
-    /// --nocapture`.
+    /// Prints the nanoseconds of the horizontal pass per output pixel and sample row,
+    /// per SIMD form, on two 1920-pixel 4x4 rows that stay in L1/L2 (the fastest of 40
+    /// short runs, so that some run undisturbed on a shared machine), and checks that
+    /// the forms wrote the same values: `cargo test --release -p rasterizer --lib
+    /// horizontal_speed -- --ignored --nocapture`. A timing report, not a target: the
+    /// speed targets are the frame benchmarks'.
     #[test]
     #[ignore]
     fn horizontal_speed() {
@@ -632,7 +581,8 @@ mod speed {
         ] {
             let tx = AxisTaps::new(&kernel, k as u32, w as u32).unwrap();
             let ht = HTaps::new(&tx, k);
-            for cpu in Cpu::all() {
+            let mut first: Option<Vec<i32>> = None;
+            for cpu in Cpu::forms() {
                 let mut row16 = vec![0i16; ht.scratch()];
                 let mut dst = vec![0i32; ht.pair_len()];
                 let best = (0..40)
@@ -648,6 +598,11 @@ mod speed {
                     .unwrap_or(0);
                 let ns = best as f64 / (reps as f64 * 2.0 * w as f64);
                 println!("{kernel} {cpu:?}: {ns:.3} ns per pixel and row");
+                assert_eq!(
+                    *first.get_or_insert_with(|| dst.clone()),
+                    dst,
+                    "{kernel} {cpu:?}"
+                );
             }
         }
     }

@@ -5,9 +5,9 @@
 //! Both are exact integer sums (`vpmaddwd`: two `i16 × i16` products added in `i32`),
 //! so the order of the terms does not matter and the results equal the scalar model's
 //! ([`super::model`], tested bit for bit). The entry points take an [`Avx2`] token, which
-//! exists only once `is_x86_feature_detected!("avx2")` has said yes, or a [`Vnni`] token
-//! (AVX2 and AVX-512 VNNI with VL), whose instantiations multiply and accumulate with one
-//! `vpdpwssd` ([`madd_acc`]); the kernels carry `#[target_feature(enable = "avx2")]`, so
+//! exists only once `is_x86_feature_detected!("avx2")` has said yes and says whether
+//! AVX-512 VNNI with VL is there too, in which case the kernels multiply and accumulate
+//! with one `vpdpwssd` ([`madd_acc`]); the kernels carry `#[target_feature(enable = "avx2")]`, so
 //! the intrinsics are safe inside them, and the entry points call them in `unsafe`
 //! blocks justified by the token. Loads and stores go through fixed-size array
 //! references (in bounds by type) or, in the unrolled groups and the uniform test,
@@ -24,13 +24,35 @@ use core::arch::x86_64::*;
 
 use super::{HTaps, KnownTiles, CHUNK};
 
-/// Proof that the CPU has AVX2 (see the module doc).
+/// Proof that the CPU has AVX2 (see the module doc), and whether it also has AVX-512
+/// VNNI with VL: the passes then multiply and accumulate with `vpdpwssd` (one
+/// instruction for `vpmaddwd` + `vpaddd`, on 256-bit vectors), the same exact sums in
+/// half the vector instructions. The horizontal pass is bound by the vector pipes (four
+/// a cycle on Zen 4, `vpmaddwd` on two of them): at Lanczos-3 4x4 the adds were as many
+/// as the products.
 #[derive(Clone, Copy, Debug)]
-pub(in crate::resolve) struct Avx2(());
+pub(in crate::resolve) struct Avx2 {
+    vnni: bool,
+}
 
 impl Avx2 {
+    /// The widest form this CPU runs.
     pub(super) fn detect() -> Option<Self> {
-        std::arch::is_x86_feature_detected!("avx2").then_some(Self(()))
+        std::arch::is_x86_feature_detected!("avx2").then(|| Self {
+            vnni: std::arch::is_x86_feature_detected!("avx512vl")
+                && std::arch::is_x86_feature_detected!("avx512vnni"),
+        })
+    }
+
+    /// Every form this CPU runs: the plain AVX2 one and, where it has VNNI, that one
+    /// (the tests hold each to the scalar model).
+    #[cfg(test)]
+    pub(in crate::resolve) fn forms() -> Vec<Self> {
+        Self::detect().map_or(Vec::new(), |c| {
+            let mut v = vec![Self { vnni: false }];
+            v.extend(c.vnni.then_some(c));
+            v
+        })
     }
 
     /// Filters the sample rows `2m`, `2m + 1` (`4·K·W` bytes each) horizontally into
@@ -48,8 +70,15 @@ impl Avx2 {
         dst: &mut [i32],
     ) {
         // SAFETY: `self` exists only if the CPU supports AVX2, all `horizontal_avx2`
-        // requires.
-        unsafe { horizontal_avx2::<false>(rows, ahead, known, row16, taps, dst) }
+        // requires, and has `vnni` set only if it has AVX-512 VNNI and VL (the
+        // `vpdpwssd` of the `VNNI` form).
+        unsafe {
+            if self.vnni {
+                horizontal_avx2::<true>(rows, ahead, known, row16, taps, dst);
+            } else {
+                horizontal_avx2::<false>(rows, ahead, known, row16, taps, dst);
+            }
+        }
     }
 
     /// One output row from its row pairs: pair `j` ([`HTaps::pair_len`] values, the
@@ -58,51 +87,19 @@ impl Avx2 {
     /// whole-buffer resolve) or a ring of bands another task is writing one band of
     /// (the fused resolve, `crate::fused`).
     pub(super) fn vertical(self, pairs: &[&[i32]], w: &[i32], taps: &HTaps, out: &mut [[u8; 4]]) {
-        // SAFETY: as in `horizontal`: the token proves AVX2.
-        unsafe { vertical_avx2::<false>(pairs, w, taps, out) }
-    }
-}
-
-/// Proof that the CPU has AVX2 and AVX-512 VNNI with VL: the passes then multiply and
-/// accumulate with `vpdpwssd` (one instruction for `vpmaddwd` + `vpaddd`, on 256-bit
-/// vectors), the same exact sums in half the vector instructions. The horizontal pass
-/// is bound by the vector pipes (four a cycle on Zen 4, `vpmaddwd` on two of them): at
-/// Lanczos-3 4x4 the adds were as many as the products.
-#[derive(Clone, Copy, Debug)]
-pub(in crate::resolve) struct Vnni(());
-
-impl Vnni {
-    pub(super) fn detect() -> Option<Self> {
-        (std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("avx512vl")
-            && std::arch::is_x86_feature_detected!("avx512vnni"))
-        .then_some(Self(()))
-    }
-
-    /// As [`Avx2::horizontal`].
-    pub(super) fn horizontal(
-        self,
-        rows: [&[u8]; 2],
-        ahead: Option<[&[u8]; 2]>,
-        known: KnownTiles<'_>,
-        row16: &mut [i16],
-        taps: &HTaps,
-        dst: &mut [i32],
-    ) {
-        // SAFETY: `self` exists only if the CPU has AVX2 (all `horizontal_avx2`
-        // requires) and AVX-512 VNNI and VL (the `vpdpwssd` of its `VNNI` form).
-        unsafe { horizontal_avx2::<true>(rows, ahead, known, row16, taps, dst) }
-    }
-
-    /// As [`Avx2::vertical`].
-    pub(super) fn vertical(self, pairs: &[&[i32]], w: &[i32], taps: &HTaps, out: &mut [[u8; 4]]) {
         // SAFETY: as in `horizontal`.
-        unsafe { vertical_avx2::<true>(pairs, w, taps, out) }
+        unsafe {
+            if self.vnni {
+                vertical_avx2::<true>(pairs, w, taps, out);
+            } else {
+                vertical_avx2::<false>(pairs, w, taps, out);
+            }
+        }
     }
 }
 
-/// `acc + vpmaddwd(a, b)`: with `VNNI` one `vpdpwssd` (the caller holds a [`Vnni`]
-/// token), else `vpmaddwd` + `vpaddd`. Both wrap alike, so the sums are equal bit for
+/// `acc + vpmaddwd(a, b)`: with `VNNI` one `vpdpwssd` (the caller holds an [`Avx2`]
+/// token with `vnni` set), else `vpmaddwd` + `vpaddd`. Both wrap alike, so the sums are equal bit for
 /// bit.
 #[inline]
 #[target_feature(enable = "avx2")]
@@ -110,8 +107,8 @@ fn madd_acc<const VNNI: bool>(acc: __m256i, a: __m256i, b: __m256i) -> __m256i {
     if VNNI {
         let mut acc = acc;
         // SAFETY: register-only arithmetic (no memory, stack or flags touched), reached
-        // only from the `VNNI` instantiations, which only a `Vnni` token (a CPU with
-        // AVX-512 VNNI and VL) calls. Written as `asm!` because LLVM, for the generic
+        // only from the `VNNI` instantiations, which only an `Avx2` token with `vnni`
+        // set (a CPU with AVX-512 VNNI and VL) calls. Written as `asm!` because LLVM, for the generic
         // x86-64-v3 target, splits the `vpdpwssd` intrinsic back into `vpmaddwd` +
         // `vpaddd` to shorten the accumulation chain.
         unsafe {
@@ -483,15 +480,12 @@ fn horizontal_avx2<const VNNI: bool>(
     }
 }
 
-/// The colour of a 16-output group inside horizontal chunk `chunk` (`u32::MAX`: none)
-/// if every pair the output row reads was one colour there, the same on both rows and
-/// across all pairs (the flags after the `flags` values of each pair).
+/// The colour of a group of outputs inside horizontal chunk `chunk` if every pair the
+/// output row reads was one colour there, the same on both rows and across all pairs
+/// (the flags after the `flags` values of each pair).
 #[inline]
-fn uniform_group(pairs: &[&[i32]], flags: usize, chunk: u32) -> Option<i32> {
-    if chunk == u32::MAX {
-        return None;
-    }
-    let at = flags + 2 * chunk as usize;
+fn uniform_group(pairs: &[&[i32]], flags: usize, chunk: usize) -> Option<i32> {
+    let at = flags + 2 * chunk;
     let colour = *pairs.first()?.get(at + 1)?;
     pairs
         .iter()
@@ -506,7 +500,10 @@ fn vertical_avx2<const VNNI: bool>(pairs: &[&[i32]], w: &[i32], taps: &HTaps, ou
     // Pixel order after the two in-lane packs: [0 2 4 6 | 1 3 5 7].
     let order = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);
     for (g, bytes) in out.as_flattened_mut().chunks_exact_mut(64).enumerate() {
-        if let Some(c) = uniform_group(pairs, 4 * n, taps.group_chunk[g]) {
+        if let Some(c) = taps
+            .chunk_of(16 * g..16 * g + 16)
+            .and_then(|i| uniform_group(pairs, 4 * n, i))
+        {
             // Every pair is `64·c` on both rows here: the sum is `c` times 2²¹.
             for px in bytes.chunks_exact_mut(4) {
                 px.copy_from_slice(&c.to_le_bytes());

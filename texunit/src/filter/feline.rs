@@ -98,25 +98,22 @@ fn gaussian_weights(plan: &FelinePlan, w: &mut [f64]) -> f64 {
     let e4 = (-0.5 * sp * sp * inv_a2).exp();
     let e1 = (e4 * e4) * (e4 * e4);
     let step = e1 * e1;
-    // `n` odd: the middle probe weighs 1, the first ratio is `exp(-β)`; even: the two
-    // middle probes weigh `exp(-β / 4)`, the first ratio is `exp(-2β)`.
-    let (mut wj, mut ratio, first) = if n % 2 == 1 {
-        (1.0, e1, n / 2)
+    // `n` odd: the middle probe `n / 2` weighs 1, the first ratio is `exp(-β)`; even:
+    // the two middle probes `n / 2 - 1`, `n / 2` weigh `exp(-β / 4)`, the first ratio
+    // is `exp(-2β)`. `lo`, `hi`: the middle probes, from which both halves grow.
+    let hi = n / 2;
+    let (mut wj, mut ratio, lo) = if n % 2 == 1 {
+        (1.0, e1, hi)
     } else {
-        (e4, step, n / 2)
+        (e4, step, hi - 1)
     };
-    if n % 2 == 1 {
-        w[first] = 1.0;
-    } else {
-        w[first] = e4;
-        w[first - 1] = e4;
-    }
-    let lo_start = if n % 2 == 1 { first } else { first - 1 };
+    w[lo] = wj;
+    w[hi] = wj;
     for i in 1..=(n - 1) / 2 {
         wj *= ratio;
         ratio *= step;
-        w[first + i] = wj;
-        w[lo_start - i] = wj;
+        w[hi + i] = wj;
+        w[lo - i] = wj;
     }
     w.iter().sum()
 }
