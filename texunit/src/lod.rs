@@ -353,6 +353,15 @@ impl LevelChoice {
     pub const fn blends(&self) -> bool {
         self.weight != 0
     }
+
+    /// The weight of `hi` as a fraction, `weight · 2^-bits`: exact (`weight < 2^bits`
+    /// and `bits` at most [`MAX_MIPMAP_BITS`](crate::sampler::MAX_MIPMAP_BITS), so both
+    /// factors and the product are exact `f32`), by a multiply instead of a division.
+    #[inline]
+    #[must_use]
+    pub fn hi_weight(&self) -> f32 {
+        self.weight as f32 * f32::from_bits((127 - u32::from(self.bits)) << 23)
+    }
 }
 
 /// Levels for `lambda` (already biased and clamped) on a texture of `levels` levels.
@@ -502,6 +511,23 @@ mod tests {
         }
         assert!(f64::from(same) > 0.999 * f64::from(n), "{same} of {n}");
         assert_eq!(log2_f32(-1.0).to_bits(), (-1f32).log2().to_bits());
+    }
+
+    #[test]
+    fn hi_weight_is_the_exact_fraction() {
+        for bits in 0..=crate::sampler::MAX_MIPMAP_BITS {
+            for weight in 0..1u32 << bits {
+                let c = LevelChoice {
+                    magnified: false,
+                    lo: 0,
+                    hi: 1,
+                    weight,
+                    bits,
+                };
+                let want = weight as f32 / (1u32 << bits) as f32;
+                assert_eq!(c.hi_weight().to_bits(), want.to_bits(), "{weight}/2^{bits}");
+            }
+        }
     }
 
     #[test]

@@ -780,7 +780,7 @@ fn sample4_with<const SIMD: bool, const VDIR: bool, C: Counters>(
         return a;
     }
     let b = ewa_level4::<SIMD, VDIR, C>(tex, sampler, &plan, choice.hi, (s, t, mask), c);
-    let w = choice.weight as f32 / (1u32 << choice.bits) as f32;
+    let w = choice.hi_weight();
     for_live_lanes(mask, |i| a[i] + (b[i] - a[i]) * w)
 }
 
@@ -871,7 +871,7 @@ mod tests {
             return (a, fetched);
         }
         let b = level(choice.hi);
-        let w = choice.weight as f32 / (1u32 << choice.bits) as f32;
+        let w = choice.hi_weight();
         (for_live_lanes(mask, |i| a[i] + (b[i] - a[i]) * w), fetched)
     }
 

@@ -20,17 +20,18 @@ use crate::texture::Texture;
 pub struct MipmapKernel;
 
 /// The level(s) of one [`LevelChoice`] for one quad: the bound sampler's tap constants
-/// and copies of its level views (made once per draw, see [`BoundSampler`]; copied,
-/// not referenced, so the probe loops keep them in registers: holding references
-/// measured 2.7 % more instructions for aniso and Feline, 2.4 % fewer for trilinear),
-/// shared by every probe of the quad, with the filter and the blend weight.
+/// and its level views (made once per draw, see [`BoundSampler`]), shared by every
+/// probe of the quad, with the filter and the blend weight. The views are referenced,
+/// not copied: copying the 72-byte views per quad compiled to overlapping 32-byte
+/// stack moves whose reloads missed store forwarding; referenced, a trilinear quad of
+/// `tu_time` takes 56 instead of 63-76 ns (aniso and Feline unchanged, within noise).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct LevelTaps<'b, 'a> {
     filter: Filter,
     params: &'b TapParams,
-    lo: LevelView<'a>,
+    lo: &'b LevelView<'a>,
     /// The second level and the weight `weight / 2^bits` of it, when two blend.
-    hi: Option<(LevelView<'a>, f32)>,
+    hi: Option<(&'b LevelView<'a>, f32)>,
 }
 
 impl<'b, 'a> LevelTaps<'b, 'a> {
@@ -44,13 +45,13 @@ impl<'b, 'a> LevelTaps<'b, 'a> {
             sampler.min_filter
         };
         let hi = choice.blends().then(|| {
-            let w = choice.weight as f32 / (1u32 << choice.bits) as f32;
-            (*bs.view(choice.hi), w)
+            let w = choice.hi_weight();
+            (bs.view(choice.hi), w)
         });
         Self {
             filter,
             params: bs.params(),
-            lo: *bs.view(choice.lo),
+            lo: bs.view(choice.lo),
             hi,
         }
     }
@@ -99,12 +100,12 @@ impl<'b, 'a> LevelTaps<'b, 'a> {
         c: &mut C,
     ) -> Quad4 {
         let Some((hi, w)) = &self.hi else {
-            return self.tap(&self.lo, sampler, (s, t, mask), c);
+            return self.tap(self.lo, sampler, (s, t, mask), c);
         };
         let [a, b] = match self.filter {
-            Filter::Linear => linear4x2_quad(&self.lo, hi, self.params, sampler, (s, t, mask), c),
+            Filter::Linear => linear4x2_quad(self.lo, hi, self.params, sampler, (s, t, mask), c),
             Filter::Nearest => [
-                self.tap(&self.lo, sampler, (s, t, mask), c),
+                self.tap(self.lo, sampler, (s, t, mask), c),
                 self.tap(hi, sampler, (s, t, mask), c),
             ],
         };
