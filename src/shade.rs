@@ -97,6 +97,18 @@ fn sample<K: QuadKernel, C: Counters>(ctx: &ShaderCtx<'_>, quad: &Quad<2>, c: &m
     ctx.bound.sample_quad::<K, C>(&coords(quad), quad.mask, c)
 }
 
+/// [`sample`] of two quads, `quads[0]` first.
+#[inline]
+fn sample_pair<K: QuadKernel, C: Counters>(
+    ctx: &ShaderCtx<'_>,
+    quads: [&Quad<2>; 2],
+    c: &mut C,
+) -> [[Vec4; 4]; 2] {
+    let q = quads.map(coords);
+    ctx.bound
+        .sample_quad_pair::<K, C>([&q[0], &q[1]], quads.map(|q| q.mask), c)
+}
+
 #[inline]
 fn coords(quad: &Quad<2>) -> QuadCoords {
     QuadCoords {
@@ -118,6 +130,16 @@ impl<K: QuadKernel, L: Local> QuadShader<2> for TexShader<'_, K, L> {
         }
     }
 
+    #[inline]
+    fn shade_pair(&self, quads: [&Quad<2>; 2], local: &mut L) -> [[Vec4; 4]; 2] {
+        let c = local.shade_pair::<K>(&self.ctx, quads);
+        if self.ctx.srgb {
+            c.map(|c| c.map(encode_srgb))
+        } else {
+            c
+        }
+    }
+
     fn merge(total: &mut L, part: L) {
         total.merge_from(part);
     }
@@ -127,6 +149,17 @@ impl<K: QuadKernel, L: Local> QuadShader<2> for TexShader<'_, K, L> {
 pub trait Local: Default + Send {
     /// Samples the quad's live lanes.
     fn shade<K: QuadKernel>(&mut self, ctx: &ShaderCtx<'_>, quad: &Quad<2>) -> [Vec4; 4];
+    /// Samples two quads, `quads[0]` first (the same values and records as two
+    /// [`Local::shade`] calls).
+    #[inline]
+    fn shade_pair<K: QuadKernel>(
+        &mut self,
+        ctx: &ShaderCtx<'_>,
+        quads: [&Quad<2>; 2],
+    ) -> [[Vec4; 4]; 2] {
+        let first = self.shade::<K>(ctx, quads[0]);
+        [first, self.shade::<K>(ctx, quads[1])]
+    }
     /// Adds `other` (a later part of the frame) into `self`.
     fn merge_from(&mut self, other: Self);
     /// The counts (zero when nothing was counted).
@@ -146,6 +179,14 @@ impl Local for NoCounters {
     fn shade<K: QuadKernel>(&mut self, ctx: &ShaderCtx<'_>, quad: &Quad<2>) -> [Vec4; 4] {
         sample::<K, _>(ctx, quad, self)
     }
+    #[inline]
+    fn shade_pair<K: QuadKernel>(
+        &mut self,
+        ctx: &ShaderCtx<'_>,
+        quads: [&Quad<2>; 2],
+    ) -> [[Vec4; 4]; 2] {
+        sample_pair::<K, _>(ctx, quads, self)
+    }
     fn merge_from(&mut self, _other: Self) {}
     fn fetch_counters(&self) -> FetchCounters {
         FetchCounters::default()
@@ -156,6 +197,14 @@ impl Local for FetchCounters {
     #[inline]
     fn shade<K: QuadKernel>(&mut self, ctx: &ShaderCtx<'_>, quad: &Quad<2>) -> [Vec4; 4] {
         sample::<K, _>(ctx, quad, self)
+    }
+    #[inline]
+    fn shade_pair<K: QuadKernel>(
+        &mut self,
+        ctx: &ShaderCtx<'_>,
+        quads: [&Quad<2>; 2],
+    ) -> [[Vec4; 4]; 2] {
+        sample_pair::<K, _>(ctx, quads, self)
     }
     fn merge_from(&mut self, other: Self) {
         self.merge(&other);

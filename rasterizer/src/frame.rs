@@ -461,20 +461,35 @@ impl<S: QuadShader<N>, const N: usize> TileContext<'_, '_, S, N> {
                 counts.covered += u64::from(block.count_ones());
                 // The block's first quad column and row in the tile (even offsets).
                 let (qx0, qy0) = ((bx - origin.0) as usize >> 1, (by - origin.1) as usize >> 1);
+                // The block's live quads are shaded two at a time (their pixels are
+                // distinct, so neither's depth test sees the other's write): a held
+                // quad waits for the next one, the last odd one is shaded alone.
+                let mut held: Option<LiveQuad<N>> = None;
                 for_each_quad_index(block, |q, m| {
                     let (dx, dy) = ((q & 1) as usize, (q >> 1) as usize);
-                    shade_quad(
+                    let Some(next) = depth_test_quad(
                         &planes,
                         (columns, rows),
-                        shader,
-                        &mut local,
-                        &mut counts,
-                        (depth, color),
+                        depth,
                         (bx + 2 * dx as i64, by + 2 * dy as i64),
                         (qx0 + dx, qy0 + dy),
                         m,
-                    );
+                    ) else {
+                        return;
+                    };
+                    match held.take() {
+                        None => held = Some(next),
+                        Some(first) => {
+                            let [a, b] = shader.shade_pair([&first.quad, &next.quad], &mut local);
+                            write_quad(&first, a, &mut counts, (depth, color));
+                            write_quad(&next, b, &mut counts, (depth, color));
+                        }
+                    }
                 });
+                if let Some(last) = held {
+                    let c = shader.shade(&last.quad, &mut local);
+                    write_quad(&last, c, &mut counts, (depth, color));
+                }
             });
         }
         stats.pixels_covered += counts.covered;
@@ -506,44 +521,65 @@ impl<S: QuadShader<N>, const N: usize> TileContext<'_, '_, S, N> {
     }
 }
 
-/// Depth test, interpolation, shading and colour write of one quad.
+/// A quad that passed its depth test: what the shader gets and where it is written.
+struct LiveQuad<const N: usize> {
+    quad: Quad<N>,
+    /// Its column and row of quads in the tile.
+    at: (usize, usize),
+    /// Its lanes' depths.
+    z: Vec4,
+}
+
+/// Depth test and interpolation of one quad: `None` when no lane passes.
 #[inline]
-#[allow(clippy::too_many_arguments)]
-fn shade_quad<S: QuadShader<N>, const N: usize>(
+fn depth_test_quad<const N: usize>(
     planes: &QuadPlanes<N>,
     (columns, rows): (&[[f64; 4]; QS], &[[f64; 4]; QS]),
-    shader: &S,
-    local: &mut S::Local,
-    counts: &mut QuadCounts,
-    (depth, color): (&mut DepthTile, &mut ColorTile),
+    depth: &DepthTile,
     (x, y): (i64, i64),
     (qx, qy): (usize, usize),
     coverage: u8,
-) {
+) -> Option<LiveQuad<N>> {
     debug_assert!(qx < QS && qy < QS);
     // Masking keeps the indices in range without a check per lane.
     let (qx, qy) = (qx & (QS - 1), qy & (QS - 1));
     let (oow, z, attrs) = planes.lanes_at(&columns[qx], &rows[qy], x as f64, y as f64);
-    let [d_top, d_bottom] = &mut depth[qy];
-    let (d_top, d_bottom) = (&mut d_top[qx], &mut d_bottom[qx]);
+    let [d_top, d_bottom] = &depth[qy];
+    let (d_top, d_bottom) = (&d_top[qx], &d_bottom[qx]);
     let old = Vec4::new(d_top[0], d_top[1], d_bottom[0], d_bottom[1]);
     let live = coverage & z.cmplt(old).bitmask() as u8;
     if live == 0 {
-        return;
+        return None;
     }
     let w = w_quad(oow);
     let attrs = attrs.map(|a| (a * w).to_array());
-    let quad = Quad {
-        x: x as u32,
-        y: y as u32,
-        mask: live,
-        attrs,
-        depth: z.to_array(),
-    };
-    let colors = shader.shade(&quad, local);
+    Some(LiveQuad {
+        quad: Quad {
+            x: x as u32,
+            y: y as u32,
+            mask: live,
+            attrs,
+            depth: z.to_array(),
+        },
+        at: (qx, qy),
+        z,
+    })
+}
+
+/// Depth and colour write of a shaded quad's live lanes.
+#[inline]
+fn write_quad<const N: usize>(
+    q: &LiveQuad<N>,
+    colors: [Vec4; 4],
+    counts: &mut QuadCounts,
+    (depth, color): (&mut DepthTile, &mut ColorTile),
+) {
+    let ((qx, qy), z, live) = (q.at, q.z, q.quad.mask);
     counts.quads += 1;
     counts.written += u64::from(live.count_ones());
     let px = colors.map(|c| c.to_array());
+    let [d_top, d_bottom] = &mut depth[qy];
+    let (d_top, d_bottom) = (&mut d_top[qx], &mut d_bottom[qx]);
     let [c_top, c_bottom] = &mut color[qy];
     let (c_top, c_bottom) = (&mut c_top[qx], &mut c_bottom[qx]);
     if live == 0xF {

@@ -21,6 +21,16 @@ pub trait QuadShader<const N: usize>: Sync {
     /// Shades one quad. Colours of lanes outside `quad.mask` are ignored.
     fn shade(&self, quad: &Quad<N>, local: &mut Self::Local) -> [Vec4; 4];
 
+    /// Shades two quads, `quads[0]` first: the same colours (and `local` updates, in
+    /// that order) as two [`QuadShader::shade`] calls. The renderer hands a block's
+    /// quads over in pairs so that a shader whose work per quad is one long chain of
+    /// dependent steps can overlap the two chains.
+    #[inline]
+    fn shade_pair(&self, quads: [&Quad<N>; 2], local: &mut Self::Local) -> [[Vec4; 4]; 2] {
+        let first = self.shade(quads[0], local);
+        [first, self.shade(quads[1], local)]
+    }
+
     /// Adds `part` into `total`.
     fn merge(total: &mut Self::Local, part: Self::Local);
 }

@@ -3,7 +3,8 @@
 //! closed form, no rasterizer) sampled with one filter, one thread, no counters.
 //!
 //! `cargo run --release -p texunit --example tu_time [filters] [runs]` (texture size
-//! 1024, or `TU_SIZE`), e.g.
+//! 1024, or `TU_SIZE`; quads in pairs, as the renderer issues them
+//! (`BoundSampler::sample_quad_pair`), or one at a time with `TU_SINGLE=1`), e.g.
 //! `... tu_time trilinear,aniso,feline 9`. Prints, per filter, the median and minimum
 //! CPU time of a pass (the thread's own CPU time where Linux reports it, else wall
 //! time), nanoseconds per quad, and the probes and texel fetches per lookup
@@ -58,6 +59,11 @@ fn quads() -> Vec<QuadCoords> {
     out
 }
 
+/// Whether `TU_SINGLE` asks for one quad per call instead of pairs.
+fn single() -> bool {
+    std::env::var_os("TU_SINGLE").is_some()
+}
+
 /// One pass over `quads` with kernel `K`; returns a checksum so the work is kept.
 /// Never inlined: callgrind counts its instructions by name (`--toggle-collect`).
 #[inline(never)]
@@ -65,6 +71,14 @@ fn pass<K: QuadKernel>(tex: &Texture, smp: &Sampler, quads: &[QuadCoords]) -> f3
     let mut acc = 0.0;
     // Bound once per pass, as a renderer binds once per draw.
     let bs = BoundSampler::new(tex, smp);
+    if !single() {
+        // Two at a time, as the renderer hands a block's quads over.
+        for q in quads.chunks_exact(2) {
+            let c = bs.sample_quad_pair::<K, _>([&q[0], &q[1]], [ALL_LANES; 2], &mut NoCounters);
+            acc += c[0][0].x + c[0][3].y + c[1][0].x + c[1][3].y;
+        }
+        return acc;
+    }
     for q in quads {
         let c = bs.sample_quad::<K, _>(q, ALL_LANES, &mut NoCounters);
         acc += c[0].x + c[3].y;
@@ -133,8 +147,13 @@ fn main() {
     .expect("a valid size");
     let quads = quads();
     println!(
-        "{} quads, 1024x1024 RGBA8 texture, 1 thread, {runs} runs",
-        quads.len()
+        "{} quads, {size}x{size} RGBA8 texture, 1 thread, {runs} runs, {}",
+        quads.len(),
+        if single() {
+            "one quad per call"
+        } else {
+            "quad pairs"
+        }
     );
     for f in filters.split(',') {
         let aniso = |m| Sampler::anisotropic(Wrap::Repeat, m, 16.0);

@@ -20,7 +20,7 @@ use glam::{Vec2, Vec4};
 use crate::counters::Counters;
 use crate::filter::texel4::{LevelView, TapParams};
 use crate::filter::{Footprint, QuadKernel};
-use crate::lod::Jacobian;
+use crate::lod::{Jacobian, LevelSelector};
 use crate::quad::{QuadCoords, ALL_LANES};
 use crate::sampler::{Pipeline, Sampler};
 use crate::texture::Texture;
@@ -31,6 +31,8 @@ pub struct BoundSampler<'a> {
     tex: &'a Texture,
     sampler: Sampler,
     params: TapParams,
+    /// The draw's level selection.
+    levels: LevelSelector,
     /// The base level's size in texels (`s`, `t`): the derivatives' scale.
     base_size: (f32, f32),
     /// Per level, its view, made on first use.
@@ -48,6 +50,7 @@ impl<'a> BoundSampler<'a> {
             tex,
             sampler: *sampler,
             params: TapParams::new(sampler),
+            levels: LevelSelector::new(sampler, tex.level_count()),
             base_size: (base.axis_s().size_f32(), base.axis_t().size_f32()),
             views: (0..tex.level_count()).map(|_| OnceLock::new()).collect(),
         }
@@ -75,6 +78,13 @@ impl<'a> BoundSampler<'a> {
 
     /// The view of level `li` (clamped to the last level, as [`Texture::level`]
     /// clamps), made (and the level built) on first use.
+    /// The draw's level selection (bias, LOD clamps, mipmap mode on the texture's
+    /// levels).
+    #[inline(always)]
+    pub(crate) fn levels(&self) -> &LevelSelector {
+        &self.levels
+    }
+
     #[inline(always)]
     pub(crate) fn view(&self, li: u32) -> &LevelView<'a> {
         let i = (li as usize).min(self.views.len() - 1);
@@ -135,14 +145,133 @@ impl<'a> BoundSampler<'a> {
         };
         K::sample4(self, Vec4::from(q.s), Vec4::from(q.t), &fp, mask, counters)
     }
+
+    /// [`BoundSampler::sample_quad`] of two quads, `q[0]` then `q[1]`: the same values
+    /// and counts as two calls, computed together where the kernel overlaps them
+    /// ([`QuadKernel::sample4_pair`]).
+    #[inline]
+    pub fn sample_quad_pair<K: QuadKernel, C: Counters>(
+        &self,
+        q: [&QuadCoords; 2],
+        mask: [u8; 2],
+        counters: &mut C,
+    ) -> [[Vec4; 4]; 2] {
+        let mask = mask.map(|m| m & ALL_LANES);
+        counters.lookups(u64::from(mask[0].count_ones() + mask[1].count_ones()));
+        let fp = q.map(|q| match K::PIPELINE {
+            Pipeline::Nearest | Pipeline::Bilinear => Footprint::Lod(0.0),
+            _ => Footprint::Jacobian(self.jacobian(q)),
+        });
+        K::sample4_pair(
+            self,
+            q.map(|q| Vec4::from(q.s)),
+            q.map(|q| Vec4::from(q.t)),
+            [&fp[0], &fp[1]],
+            mask,
+            counters,
+        )
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::counters::Log;
     use crate::filter::MipmapKernel;
     use crate::sampler::Wrap;
     use crate::NoCounters;
+
+    fn pairs_equal_two_lookups<K: QuadKernel>(smp: &Sampler, tex: &Texture, seed: u32) {
+        let mut bits = seed;
+        let mut next = move || {
+            bits ^= bits << 13;
+            bits ^= bits >> 17;
+            bits ^= bits << 5;
+            bits as f32 / u32::MAX as f32
+        };
+        let b = BoundSampler::new(tex, smp);
+        for i in 0..3000 {
+            // Footprints from magnified to far minified, anisotropic ones included;
+            // the second quad of a pair on another scale than the first.
+            let mut quad = |k: usize| {
+                let (s0, t0) = ((next() - 0.5) * 6.0, (next() - 0.5) * 6.0);
+                let scale = [1e-4f32, 1e-3, 0.01, 0.05, 0.3][(i + 2 * k) % 5];
+                let (a, c) = ((next() - 0.5) * scale, (next() - 0.5) * scale);
+                let (d, e) = ((next() - 0.5) * scale * 8.0, (next() - 0.5) * scale);
+                QuadCoords::new(
+                    [s0, s0 + a, s0 + d, s0 + a + d],
+                    [t0, t0 + c, t0 + e, t0 + c + e],
+                )
+            };
+            let q = [quad(0), quad(1)];
+            let mask = [(i % 16) as u8, (i / 16 % 16) as u8 | 1];
+            let (mut one, mut two) = (Log::default(), Log::default());
+            let single = [
+                b.sample_quad::<K, _>(&q[0], mask[0], &mut one),
+                b.sample_quad::<K, _>(&q[1], mask[1], &mut one),
+            ];
+            let pair = b.sample_quad_pair::<K, _>([&q[0], &q[1]], mask, &mut two);
+            let same = |a: &[[Vec4; 4]; 2], b: &[[Vec4; 4]; 2]| {
+                a.iter()
+                    .flatten()
+                    .zip(b.iter().flatten())
+                    .all(|(x, y)| x.to_array().map(f32::to_bits) == y.to_array().map(f32::to_bits))
+            };
+            assert!(same(&single, &pair), "{:?} {q:?} {mask:?}", K::PIPELINE);
+            assert_eq!(
+                one.memory(),
+                two.memory(),
+                "{:?} {q:?} {mask:?}",
+                K::PIPELINE
+            );
+            assert_eq!(one.sums(), two.sums(), "{:?} {q:?} {mask:?}", K::PIPELINE);
+        }
+    }
+
+    #[test]
+    fn quad_pairs_equal_two_lookups_in_values_counts_and_texel_order() {
+        use crate::filter::{AnisoKernel, BilinearKernel, EwaKernel, FelineKernel, NearestKernel};
+        use crate::sampler::AnisoMethod;
+        let pattern = |x: u32, y: u32| {
+            let v = (x * 73 + y * 151) ^ (x * y * 29);
+            [v as u8, (v >> 3) as u8, (v * 7) as u8, (255 - v) as u8]
+        };
+        let unorm = Texture::from_fn(64, 32, pattern).expect("texture");
+        let npot = Texture::from_fn(37, 23, pattern).expect("texture");
+        let bytes: Vec<u8> = (0..16 * 16).flat_map(|i| pattern(i % 16, i / 16)).collect();
+        let srgb =
+            Texture::from_rgba8_as(16, 16, bytes, crate::Format::Rgba8Srgb).expect("texture");
+        for (ti, tex) in [&unorm, &npot, &srgb].into_iter().enumerate() {
+            for wrap in [
+                Wrap::Repeat,
+                Wrap::ClampToEdge,
+                Wrap::ClampToBorder,
+                Wrap::MirroredRepeat,
+            ] {
+                let seed = 0x9e37_79b9 ^ (ti as u32 * 7 + wrap as u32);
+                pairs_equal_two_lookups::<NearestKernel>(&Sampler::nearest(wrap), tex, seed);
+                pairs_equal_two_lookups::<BilinearKernel>(&Sampler::bilinear(wrap), tex, seed);
+                let mut tri = Sampler::trilinear(wrap);
+                pairs_equal_two_lookups::<MipmapKernel>(&tri, tex, seed);
+                // Nearest filters and mip modes on the isotropic path.
+                tri.mipmap_mode = crate::sampler::MipmapMode::Nearest;
+                tri.min_filter = crate::sampler::Filter::Nearest;
+                pairs_equal_two_lookups::<MipmapKernel>(&tri, tex, seed);
+                for (m, n) in [
+                    (AnisoMethod::Spec, 0),
+                    (AnisoMethod::Feline, 1),
+                    (AnisoMethod::Ewa, 2),
+                ] {
+                    let smp = Sampler::anisotropic(wrap, m, 16.0);
+                    match n {
+                        0 => pairs_equal_two_lookups::<AnisoKernel>(&smp, tex, seed),
+                        1 => pairs_equal_two_lookups::<FelineKernel>(&smp, tex, seed),
+                        _ => pairs_equal_two_lookups::<EwaKernel>(&smp, tex, seed),
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn binding_builds_no_level_and_views_build_on_first_use() {

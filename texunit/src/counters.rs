@@ -168,3 +168,47 @@ mod tests {
         assert_eq!(a.texel_fetches, u64::MAX);
     }
 }
+
+/// A counter that records every call, for tests that compare two paths' counts and
+/// the order of their texel reads (what the cache model consumes).
+#[cfg(test)]
+#[derive(Default, Debug, PartialEq)]
+pub(crate) struct Log(pub(crate) Vec<(u8, u64, u32, u32)>);
+
+#[cfg(test)]
+impl Log {
+    /// The texel and border reads, in order.
+    pub(crate) fn memory(&self) -> Vec<(u8, u64, u32, u32)> {
+        self.0.iter().copied().filter(|e| e.0 >= 3).collect()
+    }
+
+    /// The lookups, probes and taps counted.
+    pub(crate) fn sums(&self) -> [u64; 3] {
+        core::array::from_fn(|k| {
+            self.0
+                .iter()
+                .filter(|e| usize::from(e.0) == k)
+                .map(|e| e.1)
+                .sum()
+        })
+    }
+}
+
+#[cfg(test)]
+impl Counters for Log {
+    fn lookups(&mut self, n: u64) {
+        self.0.push((0, n, 0, 0));
+    }
+    fn probes(&mut self, n: u64) {
+        self.0.push((1, n, 0, 0));
+    }
+    fn taps(&mut self, n: u64) {
+        self.0.push((2, n, 0, 0));
+    }
+    fn texel(&mut self, level: u32, x: u32, y: u32) {
+        self.0.push((3, u64::from(level), x, y));
+    }
+    fn border(&mut self, n: u64) {
+        self.0.push((4, n, 0, 0));
+    }
+}

@@ -99,6 +99,23 @@ pub trait QuadKernel: Copy + Send + Sync + 'static {
         mask: u8,
         c: &mut C,
     ) -> [Vec4; 4];
+
+    /// Two quads' lookups, `[0]` then `[1]` (counters in that order): the same values
+    /// as two [`QuadKernel::sample4`] calls. Kernels whose lookups are one long chain
+    /// of dependent steps (LOD, levels, taps) override it to start the second quad's
+    /// chain before the first one's taps, so the two overlap.
+    #[inline]
+    fn sample4_pair<C: Counters>(
+        b: &BoundSampler<'_>,
+        s: [Vec4; 2],
+        t: [Vec4; 2],
+        fp: [&Footprint; 2],
+        mask: [u8; 2],
+        c: &mut C,
+    ) -> [[Vec4; 4]; 2] {
+        let first = Self::sample4(b, s[0], t[0], fp[0], mask[0], c);
+        [first, Self::sample4(b, s[1], t[1], fp[1], mask[1], c)]
+    }
 }
 
 /// The level-0 kernels are whole pipelines too: no footprint, one tap per live lane.

@@ -416,6 +416,105 @@ pub fn select_levels(lambda: f32, sampler: &Sampler, levels: u32) -> LevelChoice
     }
 }
 
+/// [`final_lod`] then [`select_levels`] with the sampler's part read once per draw: a
+/// bound sampler makes one and every lookup of the draw chooses its levels with it
+/// (bit-identical to the two functions, tested). Per lookup that leaves the
+/// arithmetic on `lambda`; the sampler's fields, the NaN-safe bias and the level
+/// bounds are not looked up again.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LevelSelector {
+    /// The effective LOD bias.
+    bias: f32,
+    /// `min_lod`.
+    min_lod: f32,
+    /// `max(max_lod, min_lod)`.
+    max_lod: f32,
+    /// The base level (clamped to the last).
+    base: u32,
+    /// The last level.
+    last: u32,
+    /// `last - base` as `f32`.
+    q: f32,
+    /// `2^bits` as `f32`.
+    one: f32,
+    /// The mipmap precision bits.
+    bits: u8,
+    /// The mipmap mode.
+    mode: MipmapMode,
+}
+
+impl LevelSelector {
+    /// For `sampler` on a texture of `levels` levels.
+    #[must_use]
+    pub fn new(sampler: &Sampler, levels: u32) -> Self {
+        let last = levels.saturating_sub(1);
+        let base = sampler.base_level.min(last);
+        let bits = sampler.effective_mipmap_bits();
+        Self {
+            bias: sampler.effective_lod_bias(),
+            min_lod: sampler.min_lod,
+            max_lod: sampler.max_lod.max(sampler.min_lod),
+            base,
+            last,
+            q: (last - base) as f32,
+            one: (1u32 << bits) as f32,
+            bits,
+            mode: sampler.mipmap_mode,
+        }
+    }
+
+    /// The levels of a lookup with `lambda_base` (before bias and clamps): equal to
+    /// `select_levels(final_lod(lambda_base, sampler), sampler, levels)`.
+    #[inline(always)]
+    #[must_use]
+    pub fn choose(&self, lambda_base: f32) -> LevelChoice {
+        let l = lambda_base + self.bias;
+        let lambda = if l.is_nan() {
+            self.min_lod
+        } else {
+            l.max(self.min_lod).min(self.max_lod)
+        };
+        let one = |level| LevelChoice {
+            magnified: false,
+            lo: level,
+            hi: level,
+            weight: 0,
+            bits: self.bits,
+        };
+        if lambda.is_nan() || lambda <= 0.0 {
+            return LevelChoice {
+                magnified: true,
+                ..one(self.base)
+            };
+        }
+        let d = lambda.min(self.q);
+        match self.mode {
+            MipmapMode::None => one(self.base),
+            MipmapMode::Nearest => {
+                let n = ((d + 0.5).ceil() - 1.0).max(0.0) as u32;
+                one(self.base + n.min(self.last - self.base))
+            }
+            MipmapMode::Linear => {
+                let lo = d.floor();
+                let frac = d - lo;
+                let lo = self.base + lo as u32;
+                let weight = (frac * self.one) as u32;
+                if lo >= self.last || weight == 0 {
+                    one(lo.min(self.last))
+                } else {
+                    LevelChoice {
+                        magnified: false,
+                        lo,
+                        hi: lo + 1,
+                        weight,
+                        bits: self.bits,
+                    }
+                }
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -511,6 +610,51 @@ mod tests {
         }
         assert!(f64::from(same) > 0.999 * f64::from(n), "{same} of {n}");
         assert_eq!(log2_f32(-1.0).to_bits(), (-1f32).log2().to_bits());
+    }
+
+    #[test]
+    fn level_selector_equals_final_lod_then_select_levels() {
+        let mut bits = xorshift64(0x3c6e_f372_fe94_f82b);
+        let mut f = |scale: f32| (bits() as f32 / u32::MAX as f32 - 0.5) * scale;
+        let specials = [
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            0.0,
+            -0.0,
+            1e-30,
+            0.5,
+            1.0,
+            2.999_999_8,
+            3.0,
+            1e30,
+        ];
+        let mut n = 0;
+        for i in 0..4000 {
+            let mut s = Sampler::trilinear(Wrap::Repeat);
+            s.mipmap_mode = [MipmapMode::None, MipmapMode::Nearest, MipmapMode::Linear][i % 3];
+            s.lod_bias = if i % 17 == 0 { f32::NAN } else { f(40.0) };
+            s.min_lod = if i % 23 == 0 { f32::NAN } else { f(8.0) };
+            s.max_lod = if i % 29 == 0 { f32::NAN } else { f(30.0) };
+            s.base_level = (i % 13) as u32;
+            s.mipmap_bits = (i % 11) as u8;
+            let levels = (i % 12) as u32 + 1;
+            let sel = LevelSelector::new(&s, levels);
+            for k in 0..64 {
+                let l = if k < specials.len() {
+                    specials[k]
+                } else {
+                    f(80.0)
+                };
+                assert_eq!(
+                    sel.choose(l),
+                    select_levels(final_lod(l, &s), &s, levels),
+                    "{s:?} {levels} {l}"
+                );
+                n += 1;
+            }
+        }
+        assert_eq!(n, 4000 * 64);
     }
 
     #[test]

@@ -28,12 +28,12 @@ impl QuadKernel for AnisoKernel {
         mask: u8,
         c: &mut C,
     ) -> [Vec4; 4] {
-        let (tex, sampler) = (bs.texture(), bs.sampler());
+        let sampler = bs.sampler();
         let Footprint::Jacobian(j) = fp else {
             return MipmapKernel::sample4(bs, s, t, fp, mask, c);
         };
         let a = anisotropy(j, sampler.lod_formula, sampler.effective_max_anisotropy());
-        let choice = levels_for(tex, sampler, a.lambda_base);
+        let choice = levels_for(bs, a.lambda_base);
         let n = a.probes;
         c.probes(u64::from(mask.count_ones()) * u64::from(n));
         let levels = LevelTaps::new(bs, choice);

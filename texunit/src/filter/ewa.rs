@@ -774,7 +774,7 @@ fn sample4_with<const SIMD: bool, const VDIR: bool, C: Counters>(
     };
     c.probes(u64::from(mask.count_ones()));
     let plan = ewa_plan(j, sampler.effective_max_anisotropy());
-    let choice = levels_for(tex, sampler, plan.lambda_base);
+    let choice = levels_for(bs, plan.lambda_base);
     let a = ewa_level4::<SIMD, VDIR, C>(tex, sampler, &plan, choice.lo, (s, t, mask), c);
     if !choice.blends() {
         return a;
@@ -839,7 +839,11 @@ mod tests {
         mask: u8,
     ) -> ([Vec4; 4], u64) {
         let plan = ewa_plan(j, sampler.effective_max_anisotropy());
-        let choice = levels_for(tex, sampler, plan.lambda_base);
+        let choice = crate::lod::select_levels(
+            crate::lod::final_lod(plan.lambda_base, sampler),
+            sampler,
+            tex.level_count(),
+        );
         let mut fetched = 0;
         let mut level = |li: u32| {
             let base = tex.level(sampler.base_level);

@@ -129,7 +129,7 @@ impl QuadKernel for FelineKernel {
         mask: u8,
         c: &mut C,
     ) -> [Vec4; 4] {
-        let (tex, sampler) = (bs.texture(), bs.sampler());
+        let sampler = bs.sampler();
         let Footprint::Jacobian(j) = fp else {
             return MipmapKernel::sample4(bs, s, t, fp, mask, c);
         };
@@ -138,7 +138,7 @@ impl QuadKernel for FelineKernel {
             &e,
             sampler.effective_max_anisotropy().min(MAX_PROBES as f32),
         );
-        let choice = levels_for(tex, sampler, plan.lambda_base);
+        let choice = levels_for(bs, plan.lambda_base);
         let n = plan.probes;
         c.probes(u64::from(mask.count_ones()) * u64::from(n));
         let levels = LevelTaps::new(bs, choice);

@@ -7,13 +7,12 @@ use glam::{DVec4, Vec2, Vec4};
 use crate::bound::BoundSampler;
 use crate::counters::Counters;
 use crate::filter::texel4::{
-    linear4_quad, linear4x2_quad, nearest4_quad, LevelView, Quad4, TapParams,
+    linear4_quad, linear4x2_quad, linear4x2_quad_pair, nearest4_quad, LevelView, Quad4, TapParams,
 };
 use crate::filter::{Footprint, QuadKernel};
 use crate::lanes::for_live_lanes;
-use crate::lod::{final_lod, select_levels, LevelChoice};
+use crate::lod::LevelChoice;
 use crate::sampler::{Filter, Pipeline, Sampler};
-use crate::texture::Texture;
 
 /// The general isotropic kernel ([`Pipeline::Mipmapped`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -129,11 +128,40 @@ impl<'b, 'a> LevelTaps<'b, 'a> {
     ) -> [Vec4; 4] {
         // acc[i] holds lane i's colour.
         let mut acc = [DVec4::ZERO; 4];
-        for (d, w) in probes {
-            let r = self.sample_quad4_inlined(sampler, s + d * dir.x, t + d * dir.y, mask, c);
+        let mut add = |r: Quad4, w: f64| {
             for (a, r) in acc.iter_mut().zip(r.lane) {
                 *a += r.as_dvec4() * w;
             }
+        };
+        let mut probes = probes;
+        if let (Filter::Linear, Some((hi, hw))) = (self.filter, self.hi) {
+            // Trilinear probes two at a time (the pair's four level taps in one run, so
+            // their dependency chains overlap), summed in probe order as one at a time.
+            while let Some((d0, w0)) = probes.next() {
+                let Some((d1, w1)) = probes.next() else {
+                    add(
+                        self.sample_quad4_inlined(sampler, s + d0 * dir.x, t + d0 * dir.y, mask, c),
+                        w0,
+                    );
+                    break;
+                };
+                let lanes = |d: f32| (s + d * dir.x, t + d * dir.y, mask);
+                let [a, b] = linear4x2_quad_pair(
+                    [(self.lo, hi), (self.lo, hi)],
+                    self.params,
+                    sampler,
+                    [lanes(d0), lanes(d1)],
+                    c,
+                );
+                add(Quad4::lerp(a[0], a[1], hw), w0);
+                add(Quad4::lerp(b[0], b[1], hw), w1);
+            }
+        }
+        for (d, w) in probes {
+            add(
+                self.sample_quad4_inlined(sampler, s + d * dir.x, t + d * dir.y, mask, c),
+                w,
+            );
         }
         for_live_lanes(mask, |i| (acc[i] / total).as_vec4())
     }
@@ -153,11 +181,12 @@ impl<'b, 'a> LevelTaps<'b, 'a> {
 }
 
 /// The level(s) a lookup with `lambda_base` (before bias and clamps) reads: the
-/// sampler's bias and LOD clamps, then its mipmap mode on `tex`'s levels. Every
-/// pipeline with a LOD chooses its levels here.
-#[inline]
-pub(crate) fn levels_for(tex: &Texture, sampler: &Sampler, lambda_base: f32) -> LevelChoice {
-    select_levels(final_lod(lambda_base, sampler), sampler, tex.level_count())
+/// sampler's bias and LOD clamps, then its mipmap mode on the texture's levels, by the
+/// draw's [`LevelSelector`](crate::lod::LevelSelector). Every pipeline with a LOD
+/// chooses its levels here.
+#[inline(always)]
+pub(crate) fn levels_for(bs: &BoundSampler<'_>, lambda_base: f32) -> LevelChoice {
+    bs.levels().choose(lambda_base)
 }
 
 /// `lambda_base` of an isotropic lookup: `log2(rho)`, or the explicit LOD.
@@ -181,9 +210,121 @@ impl QuadKernel for MipmapKernel {
         mask: u8,
         c: &mut C,
     ) -> [Vec4; 4] {
-        let (tex, sampler) = (bs.texture(), bs.sampler());
+        let sampler = bs.sampler();
         c.probes(u64::from(mask.count_ones()));
-        let choice = levels_for(tex, sampler, isotropic_lambda_base(sampler, fp));
+        let choice = levels_for(bs, isotropic_lambda_base(sampler, fp));
         LevelTaps::new(bs, choice).sample4(sampler, s, t, mask, c)
+    }
+
+    #[inline]
+    fn sample4_pair<C: Counters>(
+        bs: &BoundSampler<'_>,
+        s: [Vec4; 2],
+        t: [Vec4; 2],
+        fp: [&Footprint; 2],
+        mask: [u8; 2],
+        c: &mut C,
+    ) -> [[Vec4; 4]; 2] {
+        let sampler = bs.sampler();
+        // Both quads' levels first, then their taps: the second quad's LOD is done by
+        // the time the first one's taps wait on their texels.
+        let taps = [0, 1]
+            .map(|i| LevelTaps::new(bs, levels_for(bs, isotropic_lambda_base(sampler, fp[i]))));
+        if let (Filter::Linear, Filter::Linear, Some((a_hi, a_w)), Some((b_hi, b_w))) =
+            (taps[0].filter, taps[1].filter, taps[0].hi, taps[1].hi)
+        {
+            // Both trilinear: the four levels' taps in one run.
+            c.probes(u64::from(mask[0].count_ones()));
+            c.probes(u64::from(mask[1].count_ones()));
+            let [a, b] = linear4x2_quad_pair(
+                [(taps[0].lo, a_hi), (taps[1].lo, b_hi)],
+                bs.params(),
+                sampler,
+                [(s[0], t[0], mask[0]), (s[1], t[1], mask[1])],
+                c,
+            );
+            return [
+                Quad4::lerp(a[0], a[1], a_w).to_lanes(mask[0]),
+                Quad4::lerp(b[0], b[1], b_w).to_lanes(mask[1]),
+            ];
+        }
+        c.probes(u64::from(mask[0].count_ones()));
+        let first = taps[0].sample_quad4_inlined(sampler, s[0], t[0], mask[0], c);
+        c.probes(u64::from(mask[1].count_ones()));
+        let second = taps[1].sample_quad4_inlined(sampler, s[1], t[1], mask[1], c);
+        [first.to_lanes(mask[0]), second.to_lanes(mask[1])]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::counters::Log;
+    use crate::sampler::Wrap;
+    use crate::texture::Texture;
+
+    /// `sample_line` (trilinear probes two at a time) against the same probes one at a
+    /// time, summed in the same order: bit-identical colours, the same counts and the
+    /// same texel reads in the same order, for 1 to 16 probes on blended and single
+    /// levels, fast and portable taps.
+    #[test]
+    fn probe_lines_equal_their_probes_one_at_a_time() {
+        let pattern = |x: u32, y: u32| {
+            let v = (x * 73 + y * 151) ^ (x * y * 29);
+            [v as u8, (v >> 3) as u8, (v * 7) as u8, (255 - v) as u8]
+        };
+        let mut bits = 0x2545_f491u32;
+        let mut next = move || {
+            bits ^= bits << 13;
+            bits ^= bits >> 17;
+            bits ^= bits << 5;
+            bits as f32 / u32::MAX as f32
+        };
+        let (mut paired, mut blended) = (0, 0);
+        for (w, h) in [(64, 64), (37, 23)] {
+            let tex = Texture::from_fn(w, h, pattern).expect("texture");
+            for wrap in [Wrap::Repeat, Wrap::ClampToEdge, Wrap::ClampToBorder] {
+                let smp = Sampler::trilinear(wrap);
+                let bs = BoundSampler::new(&tex, &smp);
+                for i in 0..600 {
+                    let lambda = next() * 7.0 - 0.5;
+                    let taps = LevelTaps::new(&bs, levels_for(&bs, lambda));
+                    blended += usize::from(taps.hi.is_some());
+                    let n = i % 16 + 1;
+                    let probes: Vec<(f32, f64)> = (0..n)
+                        .map(|k| (k as f32 * 0.01 - 0.05, f64::from(next()) + 0.1))
+                        .collect();
+                    let total: f64 = probes.iter().map(|p| p.1).sum();
+                    let s = Vec4::from_array(core::array::from_fn(|_| next() * 3.0 - 1.0));
+                    let t = Vec4::from_array(core::array::from_fn(|_| next() * 3.0 - 1.0));
+                    let dir = Vec2::new(next() - 0.5, next() - 0.5);
+                    let mask = (i % 15 + 1) as u8;
+                    let (mut one, mut two) = (Log::default(), Log::default());
+                    let got = taps.sample_line(
+                        &smp,
+                        (s, t, mask),
+                        dir,
+                        probes.iter().copied(),
+                        total,
+                        &mut two,
+                    );
+                    let mut acc = [DVec4::ZERO; 4];
+                    for &(d, w) in &probes {
+                        let r =
+                            taps.sample_quad4(&smp, s + d * dir.x, t + d * dir.y, mask, &mut one);
+                        for (a, r) in acc.iter_mut().zip(r.lane) {
+                            *a += r.as_dvec4() * w;
+                        }
+                    }
+                    let want = for_live_lanes(mask, |i| (acc[i] / total).as_vec4());
+                    let bits = |v: [Vec4; 4]| v.map(|c| c.to_array().map(f32::to_bits));
+                    assert_eq!(bits(got), bits(want), "{w}x{h} {wrap:?} {lambda} {n}");
+                    assert_eq!(one, two, "{w}x{h} {wrap:?} {lambda} {n}");
+                    paired += usize::from(taps.hi.is_some() && n >= 2);
+                }
+            }
+        }
+        // Both the paired and the single-level lines ran.
+        assert!(paired > 1000 && blended < 6 * 600, "{paired} {blended}");
     }
 }

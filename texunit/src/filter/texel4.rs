@@ -419,6 +419,52 @@ pub(crate) fn linear4x2_quad<C: Counters>(
 
 /// The two taps of [`linear4x2_quad`] one level at a time (where the shared AVX2
 /// addressing does not apply), as a call: see [`linear4_outlined`].
+/// [`linear4x2_quad`] of two quads, each on its own two levels (`levels[q]`), quad
+/// `0` first: the same values and counts as two calls; on the AVX2 taps the two quads'
+/// work runs in one straight sequence so that their dependency chains overlap.
+#[inline(always)]
+pub(crate) fn linear4x2_quad_pair<C: Counters>(
+    levels: [(&LevelView<'_>, &LevelView<'_>); 2],
+    p: &TapParams,
+    sampler: &Sampler,
+    lanes: [(Vec4, Vec4, u8); 2],
+    c: &mut C,
+) -> [[Quad4; 2]; 2] {
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        target_feature = "fma"
+    ))]
+    if let (Some(al), Some(ah), Some(bl), Some(bh), Some(k)) = (
+        levels[0].0.fast.as_ref(),
+        levels[0].1.fast.as_ref(),
+        levels[1].0.fast.as_ref(),
+        levels[1].1.fast.as_ref(),
+        p.fast.as_ref(),
+    ) {
+        if let Some((q, idx)) = avx2::linear4x2_pair(
+            [(al, ah), (bl, bh)],
+            k,
+            [lanes[0].0, lanes[1].0],
+            [lanes[0].1, lanes[1].1],
+        ) {
+            for (quad, (lvl, idx)) in levels.iter().zip(&idx).enumerate() {
+                let (mask, live) = (lanes[quad].2, u64::from(lanes[quad].2.count_ones()));
+                c.taps(live);
+                count_taps(c, lvl.0.li, mask, &idx[0], true);
+                c.taps(live);
+                count_taps(c, lvl.1.li, mask, &idx[1], true);
+            }
+            return q;
+        }
+    }
+    let first = linear4x2_quad(levels[0].0, levels[0].1, p, sampler, lanes[0], c);
+    [
+        first,
+        linear4x2_quad(levels[1].0, levels[1].1, p, sampler, lanes[1], c),
+    ]
+}
+
 #[inline(never)]
 fn linear4x2_outlined<C: Counters>(
     lo: &LevelView<'_>,
@@ -676,28 +722,6 @@ mod tests {
         }
     }
 
-    /// Every counter call in order (the cache model consumes texels in issue order).
-    #[derive(Default, Debug, PartialEq)]
-    struct Log(Vec<(u8, u32, u32, u32)>);
-
-    impl Counters for Log {
-        fn lookups(&mut self, n: u64) {
-            self.0.push((0, n as u32, 0, 0));
-        }
-        fn probes(&mut self, n: u64) {
-            self.0.push((1, n as u32, 0, 0));
-        }
-        fn taps(&mut self, n: u64) {
-            self.0.push((2, n as u32, 0, 0));
-        }
-        fn texel(&mut self, level: u32, x: u32, y: u32) {
-            self.0.push((3, level, x, y));
-        }
-        fn border(&mut self, n: u64) {
-            self.0.push((4, n as u32, 0, 0));
-        }
-    }
-
     /// The fused two-level taps against two single-level taps: bit-identical colours and
     /// the same counter calls in the same order, over random coordinates (in and far
     /// outside the fast path's range), level pairs of power-of-two and other sizes, wraps
@@ -711,7 +735,10 @@ mod tests {
             let (lo, hi) = (LevelView::new(tex, 0, p), LevelView::new(tex, 1, p));
             for _ in 0..1000 {
                 let (s, t, mask) = random_lanes(&mut next);
-                let (mut c1, mut c2) = (Log::default(), Log::default());
+                let (mut c1, mut c2) = (
+                    crate::counters::Log::default(),
+                    crate::counters::Log::default(),
+                );
                 let fused = linear4x2_quad(&lo, &hi, p, smp, (s, t, mask), &mut c1);
                 c2.taps(u64::from(mask.count_ones()));
                 let a = linear4_quad(&lo, p, smp, (s, t, mask), &mut c2);

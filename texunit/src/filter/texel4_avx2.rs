@@ -263,6 +263,36 @@ pub(crate) fn linear4x2(
     }
 }
 
+/// Two quads' trilinear taps: per quad, its two levels' colours and tap indices.
+pub(crate) type PairTaps = ([[Quad4; 2]; 2], [[TapIndices; 2]; 2]);
+
+/// [`linear4x2`] of two quads at once, each on its own two levels (`levels[q]`, at
+/// `s[q], t[q]`): the four levels' coordinates and taps in one straight run, so the two
+/// quads' chains of dependent steps overlap. Each level's result is that of
+/// [`linear4x2`] (the same steps per lane). `None` when a level is outside the fast
+/// path's range.
+#[inline(always)]
+pub(crate) fn linear4x2_pair(
+    levels: [(&FastLevel<'_>, &FastLevel<'_>); 2],
+    fs: &FastSampler,
+    s: [Vec4; 2],
+    t: [Vec4; 2],
+) -> Option<PairTaps> {
+    // SAFETY: as in `linear4x2`.
+    unsafe {
+        let [(a_lo, a_hi), (b_lo, b_hi)] = levels;
+        let [xal, xah] = linear_axis8(fs, (&a_lo.s, &a_hi.s), s[0])?;
+        let [xbl, xbh] = linear_axis8(fs, (&b_lo.s, &b_hi.s), s[1])?;
+        let [yal, yah] = linear_axis8(fs, (&a_lo.t, &a_hi.t), t[0])?;
+        let [ybl, ybh] = linear_axis8(fs, (&b_lo.t, &b_hi.t), t[1])?;
+        let (qal, ial) = a_lo.tap(xal, yal, fs);
+        let (qbl, ibl) = b_lo.tap(xbl, ybl, fs);
+        let (qah, iah) = a_hi.tap(xah, yah, fs);
+        let (qbh, ibh) = b_hi.tap(xbh, ybh, fs);
+        Some(([[qal, qah], [qbl, qbh]], [[ial, iah], [ibl, ibh]]))
+    }
+}
+
 /// `[t0[0], t1[0], t0[1], t1[1] | t0[2], t1[2], t0[3], t1[3]]`: two texels per lane as
 /// one 8-byte element, the layout [`gather_pairs`] reads.
 #[inline]
