@@ -104,9 +104,9 @@ fn sample_pair<K: QuadKernel, C: Counters>(
     quads: [&Quad<2>; 2],
     c: &mut C,
 ) -> [[Vec4; 4]; 2] {
-    let q = quads.map(coords);
+    let q = [coords(quads[0]), coords(quads[1])];
     ctx.bound
-        .sample_quad_pair::<K, C>([&q[0], &q[1]], quads.map(|q| q.mask), c)
+        .sample_quad_pair::<K, C>([&q[0], &q[1]], [quads[0].mask, quads[1].mask], c)
 }
 
 #[inline]
@@ -134,7 +134,7 @@ impl<K: QuadKernel, L: Local> QuadShader<2> for TexShader<'_, K, L> {
     fn shade_pair(&self, quads: [&Quad<2>; 2], local: &mut L) -> [[Vec4; 4]; 2] {
         let c = local.shade_pair::<K>(&self.ctx, quads);
         if self.ctx.srgb {
-            c.map(|c| c.map(encode_srgb))
+            [c[0].map(encode_srgb), c[1].map(encode_srgb)]
         } else {
             c
         }

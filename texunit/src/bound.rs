@@ -156,16 +156,17 @@ impl<'a> BoundSampler<'a> {
         mask: [u8; 2],
         counters: &mut C,
     ) -> [[Vec4; 4]; 2] {
-        let mask = mask.map(|m| m & ALL_LANES);
+        let mask = [mask[0] & ALL_LANES, mask[1] & ALL_LANES];
         counters.lookups(u64::from(mask[0].count_ones() + mask[1].count_ones()));
-        let fp = q.map(|q| match K::PIPELINE {
+        let fp = |q: &QuadCoords| match K::PIPELINE {
             Pipeline::Nearest | Pipeline::Bilinear => Footprint::Lod(0.0),
             _ => Footprint::Jacobian(self.jacobian(q)),
-        });
+        };
+        let fp = [fp(q[0]), fp(q[1])];
         K::sample4_pair(
             self,
-            q.map(|q| Vec4::from(q.s)),
-            q.map(|q| Vec4::from(q.t)),
+            [Vec4::from(q[0].s), Vec4::from(q[1].s)],
+            [Vec4::from(q[0].t), Vec4::from(q[1].t)],
             [&fp[0], &fp[1]],
             mask,
             counters,

@@ -228,8 +228,11 @@ impl QuadKernel for MipmapKernel {
         let sampler = bs.sampler();
         // Both quads' levels first, then their taps: the second quad's LOD is done by
         // the time the first one's taps wait on their texels.
-        let taps = [0, 1]
-            .map(|i| LevelTaps::new(bs, levels_for(bs, isotropic_lambda_base(sampler, fp[i]))));
+        // Written out, not `map`ped: the closure of an array `map` is not inlined.
+        let taps = [
+            LevelTaps::new(bs, levels_for(bs, isotropic_lambda_base(sampler, fp[0]))),
+            LevelTaps::new(bs, levels_for(bs, isotropic_lambda_base(sampler, fp[1]))),
+        ];
         if let (Filter::Linear, Filter::Linear, Some((a_hi, a_w)), Some((b_hi, b_w))) =
             (taps[0].filter, taps[1].filter, taps[0].hi, taps[1].hi)
         {
