@@ -5,6 +5,14 @@
 use glam::Vec2;
 
 use crate::quad::{QuadCoords, LANE_BL, LANE_TL, LANE_TR};
+
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx2",
+    target_feature = "fma"
+))]
+#[path = "lod_avx2.rs"]
+mod avx2;
 use crate::sampler::{LodFormula, MipmapMode, Sampler};
 
 /// The Jacobian of the texel-space coordinates `(u, v)` with respect to the screen,
@@ -116,6 +124,24 @@ impl Jacobian {
         self.rho(formula).log2()
     }
 
+    /// `[a.lambda(formula), b.lambda(formula)]`, bit for bit: for `Length` on AVX2
+    /// builds the two in one register (`lod_avx2.rs`), else one after the other.
+    #[inline(always)]
+    #[must_use]
+    pub fn lambda_pair(a: &Self, b: &Self, formula: LodFormula) -> [f32; 2] {
+        #[cfg(all(
+            target_arch = "x86_64",
+            target_feature = "avx2",
+            target_feature = "fma"
+        ))]
+        if formula == LodFormula::Length {
+            if let Some(l) = avx2::lambda_length_pair(a, b) {
+                return l;
+            }
+        }
+        [a.lambda(formula), b.lambda(formula)]
+    }
+
     /// `max(ux² + vx², uy² + vy²)` in `f64` (the squares exact) when all four
     /// derivatives are finite: the `Length` formula's `rho²`, shared by [`Self::rho`]
     /// and [`Self::lambda`].
@@ -182,6 +208,24 @@ fn major_dir(cos2: f64, sin2: f64, disc: f64) -> Vec2 {
     Vec2::new(x as f32, y as f32)
 }
 
+/// `√½`'s bits: [`log2_f64`]'s offset of the exponent step.
+pub(crate) const SQRT_HALF_BITS: u64 = 0x3FE6_A09E_667F_3BCD;
+
+/// [`log2_f64`]'s polynomial `q`, constant term first.
+pub(crate) const LOG2_COEFFS: [f64; 11] = [
+    1.442_695_046_054_079,
+    -0.721_347_503_099_87,
+    0.480_897_307_750_621_23,
+    -0.360_674_908_564_526,
+    0.288_598_353_320_838_1,
+    -0.240_460_312_731_930_66,
+    0.204_713_316_954_929_48,
+    -0.178_783_367_817_338_06,
+    0.173_898_803_993_543_18,
+    -0.170_492_244_474_100_94,
+    0.095_210_587_500_401_01,
+];
+
 /// `log2(x)` of a positive, finite, normal `x`, within 3e-10 (tested), inline and
 /// short in latency (the libm call and `rho`'s square root in front of it were on the
 /// critical path of every isotropic lookup).
@@ -196,20 +240,7 @@ fn major_dir(cos2: f64, sin2: f64, disc: f64) -> Vec2 {
 #[must_use]
 pub(crate) fn log2_f64(x: f64) -> f64 {
     debug_assert!(x.is_normal() && x > 0.0);
-    const SQRT_HALF_BITS: u64 = 0x3FE6_A09E_667F_3BCD;
-    const C: [f64; 11] = [
-        1.442_695_046_054_079,
-        -0.721_347_503_099_87,
-        0.480_897_307_750_621_23,
-        -0.360_674_908_564_526,
-        0.288_598_353_320_838_1,
-        -0.240_460_312_731_930_66,
-        0.204_713_316_954_929_48,
-        -0.178_783_367_817_338_06,
-        0.173_898_803_993_543_18,
-        -0.170_492_244_474_100_94,
-        0.095_210_587_500_401_01,
-    ];
+    const C: [f64; 11] = LOG2_COEFFS;
     let bits = x.to_bits();
     let k = (bits.wrapping_sub(SQRT_HALF_BITS) as i64) >> 52;
     let r = f64::from_bits(bits.wrapping_sub((k << 52) as u64)) - 1.0;
@@ -655,6 +686,51 @@ mod tests {
             }
         }
         assert_eq!(n, 4000 * 64);
+    }
+
+    #[test]
+    fn lambda_pairs_equal_two_lambdas_bit_for_bit() {
+        let mut bits = xorshift64(0x9b05_688c_2b3e_6c1f);
+        let specials = [
+            0.0,
+            -0.0,
+            f32::INFINITY,
+            f32::NAN,
+            f32::MIN_POSITIVE,
+            1e-45,
+            3e38,
+        ];
+        let mut n = 0;
+        for i in 0..300_000u32 {
+            let mut j = || match i % 5 {
+                // Random bit patterns (every exponent, subnormals, NaN, infinities).
+                0 => jac(
+                    f32::from_bits(bits()),
+                    f32::from_bits(bits()),
+                    f32::from_bits(bits()),
+                    f32::from_bits(bits()),
+                ),
+                // A special value among ordinary derivatives.
+                1 => {
+                    let mut v = [0.5f32, -2.0, 3.0, 0.25].map(|x| x * (bits() % 97) as f32);
+                    v[(bits() % 4) as usize] = specials[(bits() % 7) as usize];
+                    jac(v[0], v[1], v[2], v[3])
+                }
+                _ => random_jac(&mut bits, i % 2 == 0, 4096.0),
+            };
+            let (a, b) = (j(), j());
+            for formula in [LodFormula::Length, LodFormula::MaxAbs, LodFormula::Exact] {
+                let got = Jacobian::lambda_pair(&a, &b, formula);
+                let want = [a.lambda(formula), b.lambda(formula)];
+                assert_eq!(
+                    got.map(f32::to_bits),
+                    want.map(f32::to_bits),
+                    "{a:?} {b:?} {formula:?}"
+                );
+            }
+            n += 1;
+        }
+        assert_eq!(n, 300_000);
     }
 
     #[test]

@@ -11,7 +11,7 @@ use crate::filter::texel4::{
 };
 use crate::filter::{Footprint, QuadKernel};
 use crate::lanes::for_live_lanes;
-use crate::lod::LevelChoice;
+use crate::lod::{Jacobian, LevelChoice};
 use crate::sampler::{Filter, Pipeline, Sampler};
 
 /// The general isotropic kernel ([`Pipeline::Mipmapped`]).
@@ -228,10 +228,20 @@ impl QuadKernel for MipmapKernel {
         let sampler = bs.sampler();
         // Both quads' levels first, then their taps: the second quad's LOD is done by
         // the time the first one's taps wait on their texels.
+        // Both LODs in one sequence where the formula allows it.
+        let lambda = match (fp[0], fp[1]) {
+            (Footprint::Jacobian(a), Footprint::Jacobian(b)) => {
+                Jacobian::lambda_pair(a, b, sampler.lod_formula)
+            }
+            _ => [
+                isotropic_lambda_base(sampler, fp[0]),
+                isotropic_lambda_base(sampler, fp[1]),
+            ],
+        };
         // Written out, not `map`ped: the closure of an array `map` is not inlined.
         let taps = [
-            LevelTaps::new(bs, levels_for(bs, isotropic_lambda_base(sampler, fp[0]))),
-            LevelTaps::new(bs, levels_for(bs, isotropic_lambda_base(sampler, fp[1]))),
+            LevelTaps::new(bs, levels_for(bs, lambda[0])),
+            LevelTaps::new(bs, levels_for(bs, lambda[1])),
         ];
         if let (Filter::Linear, Filter::Linear, Some((a_hi, a_w)), Some((b_hi, b_w))) =
             (taps[0].filter, taps[1].filter, taps[0].hi, taps[1].hi)
