@@ -137,16 +137,14 @@ pub(crate) struct FastLevel<'a> {
 
 impl<'a> FastLevel<'a> {
     /// `lvl` (UNORM8 bytes `texels`) for sampler `k`; `None` when the fast path does not
-    /// apply (a repeating axis that is not a power of two, or a level of one texel).
+    /// apply (a repeating axis that is not a power of two). A level of one texel takes
+    /// it too (the far end of a minified plane reads it): its taps never read pairs.
     #[inline(always)]
     pub(crate) fn new(texels: &'a [u8], lvl: &Level, k: &FastSampler) -> Option<Self> {
         debug_assert_eq!(
             texels.len() / 4,
             lvl.width() as usize * lvl.height() as usize
         );
-        if texels.len() < 8 {
-            return None;
-        }
         Some(Self {
             texels,
             w: lvl.width() as i32,
@@ -191,7 +189,9 @@ impl<'a> FastLevel<'a> {
             _mm_add_epi32(x.lo, _mm_set1_epi32(1)),
         ));
         // Per lane and row the texels (x0, x1) as one 8-byte element.
-        let (r0, r1) = if adjacent == 0xffff {
+        // (A level one texel wide has no neighbours; its reads take the single-texel
+        // gathers, so the pair reads' bound below is at least 0.)
+        let (r0, r1) = if adjacent == 0xffff && texels.len() >= 8 {
             // Every lane's two texels of a row are neighbours in memory (no wrap between
             // them): one 8-byte read per lane and row.
             let n_pair = _mm_set1_epi32((texels.len() / 4 - 2) as i32);
