@@ -1748,3 +1748,112 @@ fn cache_stats_and_heatmaps_do_not_depend_on_the_thread_count_or_change_the_imag
     );
     assert_eq!(counted.image.pixels(), reference.image.pixels());
 }
+
+/// Colours each pixel by its own position and counts how its quads came: two at a time
+/// (`shade_pair`) or alone.
+#[derive(Debug)]
+struct PositionShader;
+
+/// `(pairs, singles)` of a tile's calls.
+#[derive(Default, Debug)]
+struct Calls(u64, u64);
+
+fn position_colour(x: u32, y: u32) -> Vec4 {
+    Vec4::new(
+        (x % 256) as f32 / 255.0,
+        (y % 256) as f32 / 255.0,
+        ((x / 256) * 16 + y / 256) as f32 / 255.0,
+        1.0,
+    )
+}
+
+impl QuadShader<1> for PositionShader {
+    type Local = Calls;
+
+    fn shade(&self, q: &Quad<1>, local: &mut Calls) -> [Vec4; 4] {
+        local.1 += 1;
+        std::array::from_fn(|lane| position_colour(q.x + lane as u32 % 2, q.y + lane as u32 / 2))
+    }
+
+    fn shade_pair(&self, quads: [&Quad<1>; 2], local: &mut Calls) -> [[Vec4; 4]; 2] {
+        assert!(
+            (quads[0].x, quads[0].y) != (quads[1].x, quads[1].y),
+            "a pair of one quad"
+        );
+        let colours = [self.shade(quads[0], local), self.shade(quads[1], local)];
+        local.0 += 1;
+        local.1 -= 2;
+        colours
+    }
+
+    fn merge(total: &mut Calls, part: Calls) {
+        total.0 += part.0;
+        total.1 += part.1;
+    }
+}
+
+/// The renderer shades a triangle's quads in pairs and writes each pair's colours to
+/// the right quads: every covered pixel holds its own colour, over a large triangle,
+/// many small ones (partial blocks, odd quads) and an occluding one (depth tests
+/// between the pairs' writes).
+#[test]
+fn quad_pairs_are_shaded_and_written_where_they_belong() {
+    let (w, h) = (300u32, 200u32);
+    let mut tris = vec![[
+        vertex(clip_at(3.3, 2.1, 0.5, 1.0, w, h), [0.0]),
+        vertex(clip_at(290.7, 11.9, 0.5, 1.0, w, h), [0.0]),
+        vertex(clip_at(40.2, 197.6, 0.5, 1.0, w, h), [0.0]),
+    ]];
+    // An occluder in front, and a field of small triangles behind and in front.
+    tris.push([
+        vertex(clip_at(100.0, 50.0, 0.2, 1.0, w, h), [0.0]),
+        vertex(clip_at(200.0, 60.0, 0.2, 1.0, w, h), [0.0]),
+        vertex(clip_at(150.0, 180.0, 0.2, 1.0, w, h), [0.0]),
+    ]);
+    for i in 0..60 {
+        let (x, y) = (
+            f64::from(i % 10) * 29.0 + 5.3,
+            f64::from(i / 10) * 31.0 + 4.7,
+        );
+        let z = if i % 2 == 0 { 0.1 } else { 0.7 };
+        tris.push([
+            vertex(clip_at(x, y, z, 1.0, w, h), [0.0]),
+            vertex(clip_at(x + 9.5, y + 1.25, z, 1.0, w, h), [0.0]),
+            vertex(clip_at(x + 2.5, y + 7.75, z, 1.0, w, h), [0.0]),
+        ]);
+    }
+    let idx = [0u32, 1, 2];
+    let draws: Vec<Draw<'_, PositionShader, 1>> = tris
+        .iter()
+        .map(|t| Draw {
+            vertices: &t[..],
+            indices: &idx[..],
+            shader: &PositionShader,
+        })
+        .collect();
+    let s = settings(w, h, CullMode::None);
+    let frame = rasterizer::render(&s, &draws).expect("valid frame");
+    let mut covered = 0;
+    for y in 0..h {
+        for x in 0..w {
+            let got = frame.image.pixel(x, y);
+            if got != s.clear {
+                covered += 1;
+                assert_eq!(
+                    got,
+                    rasterizer::shader::to_rgba8(position_colour(x, y)),
+                    "({x}, {y})"
+                );
+            }
+        }
+    }
+    // Overdrawn pixels are written more than once.
+    assert!(
+        covered > 25_000 && covered <= frame.stats.pixels_written,
+        "{covered}"
+    );
+    let Calls(pairs, singles) = frame.shader;
+    assert_eq!(2 * pairs + singles, frame.stats.quads);
+    // Odd quads only at the end of a triangle's run in a tile.
+    assert!(singles < pairs / 4, "{pairs} pairs, {singles} singles");
+}

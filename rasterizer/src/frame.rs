@@ -457,14 +457,15 @@ impl<S: QuadShader<N>, const N: usize> TileContext<'_, '_, S, N> {
             }
             let shader = self.draws[self.owner[index] as usize].shader;
             let full = entry & FULL_TILE != 0;
+            // The triangle's live quads are shaded two at a time, in raster order (their
+            // pixels are distinct, so neither's depth test sees the other's write): a
+            // held quad waits for the next one, also from the next block; the last odd
+            // one is shaded alone before the next triangle.
+            let mut held: Option<LiveQuad<N>> = None;
             stats.blocks_full += raster_tile_blocks(tri, &area, full, |bx, by, block| {
                 counts.covered += u64::from(block.count_ones());
                 // The block's first quad column and row in the tile (even offsets).
                 let (qx0, qy0) = ((bx - origin.0) as usize >> 1, (by - origin.1) as usize >> 1);
-                // The block's live quads are shaded two at a time (their pixels are
-                // distinct, so neither's depth test sees the other's write): a held
-                // quad waits for the next one, the last odd one is shaded alone.
-                let mut held: Option<LiveQuad<N>> = None;
                 for_each_quad_index(block, |q, m| {
                     let (dx, dy) = ((q & 1) as usize, (q >> 1) as usize);
                     let Some(next) = depth_test_quad(
@@ -486,11 +487,11 @@ impl<S: QuadShader<N>, const N: usize> TileContext<'_, '_, S, N> {
                         }
                     }
                 });
-                if let Some(last) = held {
-                    let c = shader.shade(&last.quad, &mut local);
-                    write_quad(&last, c, &mut counts, (depth, color));
-                }
             });
+            if let Some(last) = held {
+                let c = shader.shade(&last.quad, &mut local);
+                write_quad(&last, c, &mut counts, (depth, color));
+            }
         }
         stats.pixels_covered += counts.covered;
         stats.quads += counts.quads;
