@@ -119,6 +119,7 @@ fn coords(quad: &Quad<2>) -> QuadCoords {
 
 impl<K: QuadKernel, L: Local> QuadShader<2> for TexShader<'_, K, L> {
     type Local = L;
+    const PAIRS: bool = K::PAIRS;
 
     #[inline]
     fn shade(&self, quad: &Quad<2>, local: &mut L) -> [Vec4; 4] {

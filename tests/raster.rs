@@ -1769,6 +1769,7 @@ fn position_colour(x: u32, y: u32) -> Vec4 {
 
 impl QuadShader<1> for PositionShader {
     type Local = Calls;
+    const PAIRS: bool = true;
 
     fn shade(&self, q: &Quad<1>, local: &mut Calls) -> [Vec4; 4] {
         local.1 += 1;

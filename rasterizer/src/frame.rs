@@ -457,10 +457,10 @@ impl<S: QuadShader<N>, const N: usize> TileContext<'_, '_, S, N> {
             }
             let shader = self.draws[self.owner[index] as usize].shader;
             let full = entry & FULL_TILE != 0;
-            // The triangle's live quads are shaded two at a time, in raster order (their
-            // pixels are distinct, so neither's depth test sees the other's write): a
-            // held quad waits for the next one, also from the next block; the last odd
-            // one is shaded alone before the next triangle.
+            // For a shader that pairs them, the triangle's live quads are shaded two at
+            // a time, in raster order (their pixels are distinct, so neither's depth test
+            // sees the other's write): a held quad waits for the next one, also from the
+            // next block; the last odd one is shaded alone before the next triangle.
             let mut held: Option<LiveQuad<N>> = None;
             stats.blocks_full += raster_tile_blocks(tri, &area, full, |bx, by, block| {
                 counts.covered += u64::from(block.count_ones());
@@ -478,6 +478,11 @@ impl<S: QuadShader<N>, const N: usize> TileContext<'_, '_, S, N> {
                     ) else {
                         return;
                     };
+                    if !S::PAIRS {
+                        let c = shader.shade(&next.quad, &mut local);
+                        write_quad(&next, c, &mut counts, (depth, color));
+                        return;
+                    }
                     match held.take() {
                         None => held = Some(next),
                         Some(first) => {

@@ -18,6 +18,10 @@ pub trait QuadShader<const N: usize>: Sync {
     /// Per-task state.
     type Local: Default + Send;
 
+    /// Whether the renderer should hand quads over in pairs ([`QuadShader::shade_pair`]
+    /// overlaps the two); else one at a time.
+    const PAIRS: bool = false;
+
     /// Shades one quad. Colours of lanes outside `quad.mask` are ignored.
     fn shade(&self, quad: &Quad<N>, local: &mut Self::Local) -> [Vec4; 4];
 

@@ -3,8 +3,9 @@
 //! closed form, no rasterizer) sampled with one filter, one thread, no counters.
 //!
 //! `cargo run --release -p texunit --example tu_time [filters] [runs]` (texture size
-//! 1024, or `TU_SIZE`; quads in pairs, as the renderer issues them
-//! (`BoundSampler::sample_quad_pair`), or one at a time with `TU_SINGLE=1`), e.g.
+//! 1024, or `TU_SIZE`; quads in pairs where the kernel overlaps them, as the renderer
+//! issues them (`BoundSampler::sample_quad_pair`), or one at a time with
+//! `TU_SINGLE=1`), e.g.
 //! `... tu_time trilinear,aniso,feline 9`. Prints, per filter, the median and minimum
 //! CPU time of a pass (the thread's own CPU time where Linux reports it, else wall
 //! time), nanoseconds per quad, and the probes and texel fetches per lookup
@@ -68,10 +69,26 @@ fn single() -> bool {
 /// Never inlined: callgrind counts its instructions by name (`--toggle-collect`).
 #[inline(never)]
 fn pass<K: QuadKernel>(tex: &Texture, smp: &Sampler, quads: &[QuadCoords]) -> f32 {
+    // One loop per monomorphized function: with both loops in one, the compiler laid
+    // the one-at-a-time loop out worse (nearest measured 30 % slower).
+    if single() || !K::PAIRS {
+        pass_one::<K, false>(tex, smp, quads)
+    } else {
+        pass_one::<K, true>(tex, smp, quads)
+    }
+}
+
+/// [`pass`] with quads in pairs or one at a time.
+#[inline(never)]
+fn pass_one<K: QuadKernel, const PAIRS: bool>(
+    tex: &Texture,
+    smp: &Sampler,
+    quads: &[QuadCoords],
+) -> f32 {
     let mut acc = 0.0;
     // Bound once per pass, as a renderer binds once per draw.
     let bs = BoundSampler::new(tex, smp);
-    if !single() {
+    if PAIRS {
         // Two at a time, as the renderer hands a block's quads over.
         for q in quads.chunks_exact(2) {
             let c = bs.sample_quad_pair::<K, _>([&q[0], &q[1]], [ALL_LANES; 2], &mut NoCounters);

@@ -88,6 +88,11 @@ pub trait QuadKernel: Copy + Send + Sync + 'static {
     /// The pipeline this kernel implements.
     const PIPELINE: Pipeline;
 
+    /// Whether [`QuadKernel::sample4_pair`] overlaps its two lookups (else it is two
+    /// calls, and a renderer gains nothing by pairing quads; holding one back costs a
+    /// little).
+    const PAIRS: bool = false;
+
     /// Samples lanes `mask` at normalized `(s, t)` with the draw's bound sampler `b`;
     /// dead lanes return zero. Counts probes, taps and texel fetches (the caller counts
     /// lookups).

@@ -200,6 +200,7 @@ pub(crate) fn isotropic_lambda_base(sampler: &Sampler, fp: &Footprint) -> f32 {
 
 impl QuadKernel for MipmapKernel {
     const PIPELINE: Pipeline = Pipeline::Mipmapped;
+    const PAIRS: bool = true;
 
     #[inline]
     fn sample4<C: Counters>(
