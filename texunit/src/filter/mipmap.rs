@@ -122,7 +122,7 @@ impl<'b, 'a> LevelTaps<'b, 'a> {
         sampler: &Sampler,
         (s, t, mask): (Vec4, Vec4, u8),
         dir: Vec2,
-        probes: impl Iterator<Item = (f32, f64)>,
+        mut probes: impl Iterator<Item = (f32, f64)>,
         total: f64,
         c: &mut C,
     ) -> [Vec4; 4] {
@@ -133,7 +133,6 @@ impl<'b, 'a> LevelTaps<'b, 'a> {
                 *a += r.as_dvec4() * w;
             }
         };
-        let mut probes = probes;
         if let (Filter::Linear, Some((hi, hw))) = (self.filter, self.hi) {
             // Trilinear probes two at a time (the pair's four level taps in one run, so
             // their dependency chains overlap), summed in probe order as one at a time.
@@ -227,9 +226,9 @@ impl QuadKernel for MipmapKernel {
         c: &mut C,
     ) -> [[Vec4; 4]; 2] {
         let sampler = bs.sampler();
-        // Both quads' levels first, then their taps: the second quad's LOD is done by
-        // the time the first one's taps wait on their texels.
-        // Both LODs in one sequence where the formula allows it.
+        // Both quads' LODs (in one sequence where the formula allows it) and levels
+        // first, then their taps: the second quad's LOD is done by the time the first
+        // one's taps wait on their texels.
         let lambda = match (fp[0], fp[1]) {
             (Footprint::Jacobian(a), Footprint::Jacobian(b)) => {
                 Jacobian::lambda_pair(a, b, sampler.lod_formula)
