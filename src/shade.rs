@@ -175,26 +175,31 @@ pub trait Local: Default + Send {
     }
 }
 
-impl Local for NoCounters {
-    #[inline]
-    fn shade<K: QuadKernel>(&mut self, ctx: &ShaderCtx<'_>, quad: &Quad<2>) -> [Vec4; 4] {
-        sample::<K, _>(ctx, quad, self)
-    }
-    #[inline]
-    fn shade_pair<K: QuadKernel>(
-        &mut self,
-        ctx: &ShaderCtx<'_>,
-        quads: [&Quad<2>; 2],
-    ) -> [[Vec4; 4]; 2] {
-        sample_pair::<K, _>(ctx, quads, self)
-    }
-    fn merge_from(&mut self, _other: Self) {}
-    fn fetch_counters(&self) -> FetchCounters {
+/// Per-tile state that is only a [`Counters`]: the lookups count into it directly.
+pub trait CountsOnly: Counters + Default + Send {
+    /// Adds `other`'s counts into `self`.
+    fn merge_counts(&mut self, other: Self);
+    /// The counts.
+    fn counts(&self) -> FetchCounters;
+}
+
+impl CountsOnly for NoCounters {
+    fn merge_counts(&mut self, _other: Self) {}
+    fn counts(&self) -> FetchCounters {
         FetchCounters::default()
     }
 }
 
-impl Local for FetchCounters {
+impl CountsOnly for FetchCounters {
+    fn merge_counts(&mut self, other: Self) {
+        self.merge(&other);
+    }
+    fn counts(&self) -> FetchCounters {
+        *self
+    }
+}
+
+impl<C: CountsOnly> Local for C {
     #[inline]
     fn shade<K: QuadKernel>(&mut self, ctx: &ShaderCtx<'_>, quad: &Quad<2>) -> [Vec4; 4] {
         sample::<K, _>(ctx, quad, self)
@@ -208,10 +213,10 @@ impl Local for FetchCounters {
         sample_pair::<K, _>(ctx, quads, self)
     }
     fn merge_from(&mut self, other: Self) {
-        self.merge(&other);
+        self.merge_counts(other);
     }
     fn fetch_counters(&self) -> FetchCounters {
-        *self
+        self.counts()
     }
 }
 

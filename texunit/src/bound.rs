@@ -76,8 +76,6 @@ impl<'a> BoundSampler<'a> {
         &self.params
     }
 
-    /// The view of level `li` (clamped to the last level, as [`Texture::level`]
-    /// clamps), made (and the level built) on first use.
     /// The draw's level selection (bias, LOD clamps, mipmap mode on the texture's
     /// levels).
     #[inline(always)]
@@ -85,6 +83,8 @@ impl<'a> BoundSampler<'a> {
         &self.levels
     }
 
+    /// The view of level `li` (clamped to the last level, as [`Texture::level`]
+    /// clamps), made (and the level built) on first use.
     #[inline(always)]
     pub(crate) fn view(&self, li: u32) -> &LevelView<'a> {
         let i = (li as usize).min(self.views.len() - 1);
@@ -138,12 +138,18 @@ impl<'a> BoundSampler<'a> {
     ) -> [Vec4; 4] {
         let mask = mask & ALL_LANES;
         counters.lookups(u64::from(mask.count_ones()));
-        let fp = match K::PIPELINE {
-            // The level-0 pipelines never look at the footprint.
+        let fp = self.footprint::<K>(q);
+        K::sample4(self, Vec4::from(q.s), Vec4::from(q.t), &fp, mask, counters)
+    }
+
+    /// The footprint pipeline `K` reads for quad `q`: its Jacobian, or nothing for the
+    /// level-0 pipelines, which never look at it.
+    #[inline(always)]
+    fn footprint<K: QuadKernel>(&self, q: &QuadCoords) -> Footprint {
+        match K::PIPELINE {
             Pipeline::Nearest | Pipeline::Bilinear => Footprint::Lod(0.0),
             _ => Footprint::Jacobian(self.jacobian(q)),
-        };
-        K::sample4(self, Vec4::from(q.s), Vec4::from(q.t), &fp, mask, counters)
+        }
     }
 
     /// [`BoundSampler::sample_quad`] of two quads, `q[0]` then `q[1]`: the same values
@@ -158,11 +164,7 @@ impl<'a> BoundSampler<'a> {
     ) -> [[Vec4; 4]; 2] {
         let mask = [mask[0] & ALL_LANES, mask[1] & ALL_LANES];
         counters.lookups(u64::from(mask[0].count_ones() + mask[1].count_ones()));
-        let fp = |q: &QuadCoords| match K::PIPELINE {
-            Pipeline::Nearest | Pipeline::Bilinear => Footprint::Lod(0.0),
-            _ => Footprint::Jacobian(self.jacobian(q)),
-        };
-        let fp = [fp(q[0]), fp(q[1])];
+        let fp = [self.footprint::<K>(q[0]), self.footprint::<K>(q[1])];
         K::sample4_pair(
             self,
             [Vec4::from(q[0].s), Vec4::from(q[1].s)],
@@ -233,13 +235,9 @@ mod tests {
     fn quad_pairs_equal_two_lookups_in_values_counts_and_texel_order() {
         use crate::filter::{AnisoKernel, BilinearKernel, EwaKernel, FelineKernel, NearestKernel};
         use crate::sampler::AnisoMethod;
-        let pattern = |x: u32, y: u32| {
-            let v = (x * 73 + y * 151) ^ (x * y * 29);
-            [v as u8, (v >> 3) as u8, (v * 7) as u8, (255 - v) as u8]
-        };
-        let unorm = Texture::from_fn(64, 32, pattern).expect("texture");
-        let npot = Texture::from_fn(37, 23, pattern).expect("texture");
-        let bytes: Vec<u8> = (0..16 * 16).flat_map(|i| pattern(i % 16, i / 16)).collect();
+        let unorm = Texture::test_pattern(64, 32);
+        let npot = Texture::test_pattern(37, 23);
+        let bytes = Texture::test_pattern(16, 16).as_bytes().to_vec();
         let srgb =
             Texture::from_rgba8_as(16, 16, bytes, crate::Format::Rgba8Srgb).expect("texture");
         for (ti, tex) in [&unorm, &npot, &srgb].into_iter().enumerate() {

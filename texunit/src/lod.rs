@@ -353,13 +353,8 @@ pub fn anisotropy(j: &Jacobian, formula: LodFormula, max_aniso: f32) -> Anisotro
 #[inline]
 #[must_use]
 pub fn final_lod(lambda_base: f32, sampler: &Sampler) -> f32 {
-    let l = lambda_base + sampler.effective_lod_bias();
-    let (lo, hi) = (sampler.min_lod, sampler.max_lod.max(sampler.min_lod));
-    if l.is_nan() {
-        lo
-    } else {
-        l.max(lo).min(hi)
-    }
+    // The clamps do not depend on the texture's levels.
+    LevelSelector::new(sampler, 1).final_lod(lambda_base)
 }
 
 /// The mip level(s) of one lookup and the blend between them.
@@ -395,61 +390,17 @@ impl LevelChoice {
     }
 }
 
-/// Levels for `lambda` (already biased and clamped) on a texture of `levels` levels.
-///
-/// `d' = base + clamp(lambda, 0, q)` with `q` the last level above the base;
-/// `Nearest`: `d = ceil(d' + 1/2) - 1`; `Linear`: `floor(d')` and the next level,
-/// weighted by `frac(d')` truncated to `mipmap_bits`; `None`: the base level.
+/// Levels for `lambda` (already biased and clamped) on a texture of `levels` levels:
+/// [`LevelSelector::select`] of the sampler on those levels.
 #[inline]
 #[must_use]
 pub fn select_levels(lambda: f32, sampler: &Sampler, levels: u32) -> LevelChoice {
-    let last = levels.saturating_sub(1);
-    let base = sampler.base_level.min(last);
-    let bits = sampler.effective_mipmap_bits();
-    let one = |level| LevelChoice {
-        magnified: false,
-        lo: level,
-        hi: level,
-        weight: 0,
-        bits,
-    };
-    if lambda.is_nan() || lambda <= 0.0 {
-        return LevelChoice {
-            magnified: true,
-            ..one(base)
-        };
-    }
-    let q = (last - base) as f32;
-    let d = lambda.min(q);
-    match sampler.mipmap_mode {
-        MipmapMode::None => one(base),
-        MipmapMode::Nearest => {
-            let n = ((d + 0.5).ceil() - 1.0).max(0.0) as u32;
-            one(base + n.min(last - base))
-        }
-        MipmapMode::Linear => {
-            let lo = d.floor();
-            let frac = d - lo;
-            let lo = base + lo as u32;
-            let weight = (frac * (1u32 << bits) as f32) as u32;
-            if lo >= last || weight == 0 {
-                one(lo.min(last))
-            } else {
-                LevelChoice {
-                    magnified: false,
-                    lo,
-                    hi: lo + 1,
-                    weight,
-                    bits,
-                }
-            }
-        }
-    }
+    LevelSelector::new(sampler, levels).select(lambda)
 }
 
-/// [`final_lod`] then [`select_levels`] with the sampler's part read once per draw: a
-/// bound sampler makes one and every lookup of the draw chooses its levels with it
-/// (bit-identical to the two functions, tested). Per lookup that leaves the
+/// The sampler's part of a lookup's level choice on a texture, read once: a bound
+/// sampler makes one per draw and every lookup of the draw chooses its levels with it
+/// ([`final_lod`] and [`select_levels`] make one per call). Per lookup that leaves the
 /// arithmetic on `lambda`; the sampler's fields, the NaN-safe bias and the level
 /// bounds are not looked up again.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -494,17 +445,33 @@ impl LevelSelector {
         }
     }
 
-    /// The levels of a lookup with `lambda_base` (before bias and clamps): equal to
-    /// `select_levels(final_lod(lambda_base, sampler), sampler, levels)`.
+    /// The levels of a lookup with `lambda_base` (before bias and clamps).
     #[inline(always)]
     #[must_use]
     pub fn choose(&self, lambda_base: f32) -> LevelChoice {
+        self.select(self.final_lod(lambda_base))
+    }
+
+    /// `lambda = clamp(lambda_base + bias, min_lod, max_lod)` (NaN gives `min_lod`).
+    #[inline(always)]
+    #[must_use]
+    pub fn final_lod(&self, lambda_base: f32) -> f32 {
         let l = lambda_base + self.bias;
-        let lambda = if l.is_nan() {
+        if l.is_nan() {
             self.min_lod
         } else {
             l.max(self.min_lod).min(self.max_lod)
-        };
+        }
+    }
+
+    /// Levels for `lambda` (already biased and clamped).
+    ///
+    /// `d' = base + clamp(lambda, 0, q)` with `q` the last level above the base;
+    /// `Nearest`: `d = ceil(d' + 1/2) - 1`; `Linear`: `floor(d')` and the next level,
+    /// weighted by `frac(d')` truncated to `mipmap_bits`; `None`: the base level.
+    #[inline(always)]
+    #[must_use]
+    pub fn select(&self, lambda: f32) -> LevelChoice {
         let one = |level| LevelChoice {
             magnified: false,
             lo: level,
@@ -644,51 +611,6 @@ mod tests {
     }
 
     #[test]
-    fn level_selector_equals_final_lod_then_select_levels() {
-        let mut bits = xorshift64(0x3c6e_f372_fe94_f82b);
-        let mut f = |scale: f32| (bits() as f32 / u32::MAX as f32 - 0.5) * scale;
-        let specials = [
-            f32::NAN,
-            f32::INFINITY,
-            f32::NEG_INFINITY,
-            0.0,
-            -0.0,
-            1e-30,
-            0.5,
-            1.0,
-            2.999_999_8,
-            3.0,
-            1e30,
-        ];
-        let mut n = 0;
-        for i in 0..4000 {
-            let mut s = Sampler::trilinear(Wrap::Repeat);
-            s.mipmap_mode = [MipmapMode::None, MipmapMode::Nearest, MipmapMode::Linear][i % 3];
-            s.lod_bias = if i % 17 == 0 { f32::NAN } else { f(40.0) };
-            s.min_lod = if i % 23 == 0 { f32::NAN } else { f(8.0) };
-            s.max_lod = if i % 29 == 0 { f32::NAN } else { f(30.0) };
-            s.base_level = (i % 13) as u32;
-            s.mipmap_bits = (i % 11) as u8;
-            let levels = (i % 12) as u32 + 1;
-            let sel = LevelSelector::new(&s, levels);
-            for k in 0..64 {
-                let l = if k < specials.len() {
-                    specials[k]
-                } else {
-                    f(80.0)
-                };
-                assert_eq!(
-                    sel.choose(l),
-                    select_levels(final_lod(l, &s), &s, levels),
-                    "{s:?} {levels} {l}"
-                );
-                n += 1;
-            }
-        }
-        assert_eq!(n, 4000 * 64);
-    }
-
-    #[test]
     fn lambda_pairs_equal_two_lambdas_bit_for_bit() {
         let mut bits = xorshift64(0x9b05_688c_2b3e_6c1f);
         let specials = [
@@ -700,7 +622,8 @@ mod tests {
             1e-45,
             3e38,
         ];
-        let mut n = 0;
+        // How often the vector form answered (else both sides are the scalar path).
+        let mut vector = 0;
         for i in 0..300_000u32 {
             let mut j = || match i % 5 {
                 // Random bit patterns (every exponent, subnormals, NaN, infinities).
@@ -728,9 +651,23 @@ mod tests {
                     "{a:?} {b:?} {formula:?}"
                 );
             }
-            n += 1;
+            #[cfg(all(
+                target_arch = "x86_64",
+                target_feature = "avx2",
+                target_feature = "fma"
+            ))]
+            {
+                vector += u32::from(avx2::lambda_length_pair(&a, &b).is_some());
+            }
         }
-        assert_eq!(n, 300_000);
+        // The ordinary derivatives (three cases in five) reach the vector form.
+        if cfg!(all(
+            target_arch = "x86_64",
+            target_feature = "avx2",
+            target_feature = "fma"
+        )) {
+            assert!(vector > 150_000, "{vector}");
+        }
     }
 
     #[test]

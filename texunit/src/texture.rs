@@ -176,6 +176,17 @@ impl Texture {
         )))
     }
 
+    /// A `w x h` test texture whose texels all differ in every channel over small sizes
+    /// (tests of taps and filters compare paths on it).
+    #[cfg(test)]
+    pub(crate) fn test_pattern(w: u32, h: u32) -> Self {
+        Self::from_fn(w, h, |x, y| {
+            let v = (x * 73 + y * 151) ^ (x * y * 29);
+            [v as u8, (v >> 3) as u8, (v * 7) as u8, (255 - v) as u8]
+        })
+        .expect("a valid test size")
+    }
+
     /// Creates an `Rgba8Unorm` texture whose texel `(x, y)` is `f(x, y)`.
     ///
     /// `f` is called once per texel in storage order (row `0` first, `x`

@@ -133,18 +133,18 @@ impl<'b, 'a> LevelTaps<'b, 'a> {
                 *a += r.as_dvec4() * w;
             }
         };
+        // Probe `d`'s lanes.
+        let lanes = |d: f32| (s + d * dir.x, t + d * dir.y, mask);
+        let mut odd = None;
         if let (Filter::Linear, Some((hi, hw))) = (self.filter, self.hi) {
             // Trilinear probes two at a time (the pair's four level taps in one run, so
-            // their dependency chains overlap), summed in probe order as one at a time.
+            // their dependency chains overlap), summed in probe order as one at a time;
+            // an odd last probe is left to the loop below.
             while let Some((d0, w0)) = probes.next() {
                 let Some((d1, w1)) = probes.next() else {
-                    add(
-                        self.sample_quad4_inlined(sampler, s + d0 * dir.x, t + d0 * dir.y, mask, c),
-                        w0,
-                    );
+                    odd = Some((d0, w0));
                     break;
                 };
-                let lanes = |d: f32| (s + d * dir.x, t + d * dir.y, mask);
                 let [a, b] = linear4x2_quad_pair(
                     [(self.lo, hi), (self.lo, hi)],
                     self.params,
@@ -156,11 +156,9 @@ impl<'b, 'a> LevelTaps<'b, 'a> {
                 add(Quad4::lerp(b[0], b[1], hw), w1);
             }
         }
-        for (d, w) in probes {
-            add(
-                self.sample_quad4_inlined(sampler, s + d * dir.x, t + d * dir.y, mask, c),
-                w,
-            );
+        for (d, w) in odd.into_iter().chain(probes) {
+            let (s, t, mask) = lanes(d);
+            add(self.sample_quad4_inlined(sampler, s, t, mask, c), w);
         }
         for_live_lanes(mask, |i| (acc[i] / total).as_vec4())
     }
@@ -282,10 +280,6 @@ mod tests {
     /// levels, fast and portable taps.
     #[test]
     fn probe_lines_equal_their_probes_one_at_a_time() {
-        let pattern = |x: u32, y: u32| {
-            let v = (x * 73 + y * 151) ^ (x * y * 29);
-            [v as u8, (v >> 3) as u8, (v * 7) as u8, (255 - v) as u8]
-        };
         let mut bits = 0x2545_f491u32;
         let mut next = move || {
             bits ^= bits << 13;
@@ -293,16 +287,16 @@ mod tests {
             bits ^= bits << 5;
             bits as f32 / u32::MAX as f32
         };
-        let (mut paired, mut blended) = (0, 0);
+        let (mut paired, mut single_level) = (0, 0);
         for (w, h) in [(64, 64), (37, 23)] {
-            let tex = Texture::from_fn(w, h, pattern).expect("texture");
+            let tex = Texture::test_pattern(w, h);
             for wrap in [Wrap::Repeat, Wrap::ClampToEdge, Wrap::ClampToBorder] {
                 let smp = Sampler::trilinear(wrap);
                 let bs = BoundSampler::new(&tex, &smp);
                 for i in 0..600 {
                     let lambda = next() * 7.0 - 0.5;
                     let taps = LevelTaps::new(&bs, levels_for(&bs, lambda));
-                    blended += usize::from(taps.hi.is_some());
+                    single_level += usize::from(taps.hi.is_none());
                     let n = i % 16 + 1;
                     let probes: Vec<(f32, f64)> = (0..n)
                         .map(|k| (k as f32 * 0.01 - 0.05, f64::from(next()) + 0.1))
@@ -337,7 +331,10 @@ mod tests {
                 }
             }
         }
-        // Both the paired and the single-level lines ran.
-        assert!(paired > 1000 && blended < 6 * 600, "{paired} {blended}");
+        // Both the paired and the single-level lines ran, many times each.
+        assert!(
+            paired > 2000 && single_level > 500,
+            "{paired} {single_level}"
+        );
     }
 }

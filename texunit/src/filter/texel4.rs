@@ -399,7 +399,6 @@ pub(crate) fn linear4x2_quad<C: Counters>(
     lanes: (Vec4, Vec4, u8),
     c: &mut C,
 ) -> [Quad4; 2] {
-    let live = u64::from(lanes.2.count_ones());
     #[cfg(all(
         target_arch = "x86_64",
         target_feature = "avx2",
@@ -407,10 +406,7 @@ pub(crate) fn linear4x2_quad<C: Counters>(
     ))]
     if let (Some(fl), Some(fh), Some(k)) = (lo.fast.as_ref(), hi.fast.as_ref(), p.fast.as_ref()) {
         if let Some((q, idx)) = avx2::linear4x2(fl, fh, k, lanes.0, lanes.1) {
-            c.taps(live);
-            count_taps(c, lo.li, lanes.2, &idx[0], true);
-            c.taps(live);
-            count_taps(c, hi.li, lanes.2, &idx[1], true);
+            count_trilinear_taps(c, (lo, hi), lanes.2, &idx);
             return q;
         }
     }
@@ -448,12 +444,8 @@ pub(crate) fn linear4x2_quad_pair<C: Counters>(
             [lanes[0].0, lanes[1].0],
             [lanes[0].1, lanes[1].1],
         ) {
-            for (quad, (lvl, idx)) in levels.iter().zip(&idx).enumerate() {
-                let (mask, live) = (lanes[quad].2, u64::from(lanes[quad].2.count_ones()));
-                c.taps(live);
-                count_taps(c, lvl.0.li, mask, &idx[0], true);
-                c.taps(live);
-                count_taps(c, lvl.1.li, mask, &idx[1], true);
+            for ((&lvl, idx), l) in levels.iter().zip(&idx).zip(&lanes) {
+                count_trilinear_taps(c, lvl, l.2, idx);
             }
             return q;
         }
@@ -480,6 +472,28 @@ fn linear4x2_outlined<C: Counters>(
     c.taps(live);
     let b = linear4_quad(hi, p, sampler, lanes, c);
     [a, b]
+}
+
+/// Counts a trilinear probe's two level taps of the AVX2 path (`idx`: per level), in
+/// the order the portable path counts them: per level one tap per live lane, then its
+/// texels.
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx2",
+    target_feature = "fma"
+))]
+#[inline(always)]
+fn count_trilinear_taps<C: Counters>(
+    c: &mut C,
+    (lo, hi): (&LevelView<'_>, &LevelView<'_>),
+    mask: u8,
+    idx: &[avx2::TapIndices; 2],
+) {
+    let live = u64::from(mask.count_ones());
+    c.taps(live);
+    count_taps(c, lo.li, mask, &idx[0], true);
+    c.taps(live);
+    count_taps(c, hi.li, mask, &idx[1], true);
 }
 
 /// Counts the texels of a tap per live lane, in the order of the per-lane reference
@@ -612,14 +626,6 @@ mod tests {
     }
 
     /// A `w x h` UNORM8 texture whose neighbouring texels all differ.
-    fn pattern(w: u32, h: u32) -> Texture {
-        Texture::from_fn(w, h, |x, y| {
-            let v = (x * 73 + y * 151) ^ (x * y * 29);
-            [v as u8, (v >> 3) as u8, (v * 7) as u8, (255 - v) as u8]
-        })
-        .unwrap()
-    }
-
     /// Four lanes' random `(s, t)` within `±scale / 2` for a scale of 2, 40, 3e4 or 3e6
     /// (in and far outside the AVX2 taps' exact range), and a random lane mask.
     fn random_lanes(next: &mut impl FnMut() -> u32) -> (Vec4, Vec4, u8) {
@@ -709,7 +715,7 @@ mod tests {
         mut f: impl FnMut(&Texture, &Sampler, &TapParams),
     ) {
         for &(w, h) in sizes {
-            let tex = pattern(w, h);
+            let tex = Texture::test_pattern(w, h);
             for wrap in [Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat] {
                 for bits in [0u8, 3, 8] {
                     let smp = Sampler {

@@ -125,12 +125,17 @@ impl FastSampler {
     }
 }
 
-/// A UNORM8 level prepared once per quad for the AVX2 taps (see the module docs).
+/// A UNORM8 level prepared once per draw for the AVX2 taps (see the module docs).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct FastLevel<'a> {
     texels: &'a [u8],
     /// Row length in texels.
     w: i32,
+    /// The last texel index, `texels.len() / 4 - 1`: the bound of single-texel reads.
+    last: i32,
+    /// The last index an 8-byte pair read may start at, `texels.len() / 4 - 2`; `-1` for
+    /// a level of one texel, which has no pairs (and whose taps never find neighbours).
+    pair_last: i32,
     s: FastAxis,
     t: FastAxis,
 }
@@ -145,9 +150,13 @@ impl<'a> FastLevel<'a> {
             texels.len() / 4,
             lvl.width() as usize * lvl.height() as usize
         );
+        // Below 2^30 texels (`MAX_TEXTURE_SIZE`), so both bounds fit `i32`.
+        let count = (texels.len() / 4) as i32;
         Some(Self {
             texels,
             w: lvl.width() as i32,
+            last: count - 1,
+            pair_last: count - 2,
             s: FastAxis::new(lvl.axis_s(), k.repeat[0])?,
             t: FastAxis::new(lvl.axis_t(), k.repeat[1])?,
         })
@@ -183,24 +192,23 @@ impl<'a> FastLevel<'a> {
         fs: &FastSampler,
     ) -> (Quad4, TapIndices) {
         let texels = self.texels;
+        debug_assert_eq!(self.last, (texels.len() / 4) as i32 - 1);
         let w = _mm_set1_epi32(self.w);
         let adjacent = _mm_movemask_epi8(_mm_cmpeq_epi32(
             x.hi,
             _mm_add_epi32(x.lo, _mm_set1_epi32(1)),
         ));
         // Per lane and row the texels (x0, x1) as one 8-byte element.
-        // (A level one texel wide has no neighbours; its reads take the single-texel
-        // gathers, so the pair reads' bound below is at least 0.)
-        let (r0, r1) = if adjacent == 0xffff && texels.len() >= 8 {
+        let (r0, r1) = if adjacent == 0xffff && self.pair_last >= 0 {
             // Every lane's two texels of a row are neighbours in memory (no wrap between
             // them): one 8-byte read per lane and row.
-            let n_pair = _mm_set1_epi32((texels.len() / 4 - 2) as i32);
+            let n_pair = _mm_set1_epi32(self.pair_last);
             (
                 gather_pairs(texels, index(x.lo, y.lo, w, n_pair)),
                 gather_pairs(texels, index(x.lo, y.hi, w, n_pair)),
             )
         } else {
-            let n_last = _mm_set1_epi32((texels.len() / 4 - 1) as i32);
+            let n_last = _mm_set1_epi32(self.last);
             let row = |y| {
                 let t0 = gather4(texels, index(x.lo, y, w, n_last));
                 let t1 = gather4(texels, index(x.hi, y, w, n_last));
@@ -225,7 +233,7 @@ impl<'a> FastLevel<'a> {
             // remainder for the two wrap modes covered here.
             let x = wrap(&self.s, floor_within(s * self.s.size, MAX_ABS)?);
             let y = wrap(&self.t, floor_within(t * self.t.size, MAX_ABS)?);
-            let n_last = _mm_set1_epi32((self.texels.len() / 4 - 1) as i32);
+            let n_last = _mm_set1_epi32(self.last);
             let g = gather4(self.texels, index(x, y, _mm_set1_epi32(self.w), n_last));
             Some((
                 Quad4 {
@@ -505,8 +513,9 @@ fn index(x: __m128i, y: __m128i, w: __m128i, n_last: __m128i) -> __m128i {
 #[target_feature(enable = "avx2,fma")]
 fn gather_pairs(texels: &[u8], idx: __m128i) -> __m256i {
     debug_assert!(texels.len() >= 8 && texels.len() % 4 == 0);
-    // SAFETY: every index went through `index` with the bound `texels.len() / 4 - 2`
-    // (< 2^30, positive as `i32`); the gather reads 8 bytes at `texels.as_ptr() + 4 * idx`,
+    // SAFETY: every index went through `index` with the bound `FastLevel::pair_last`,
+    // `texels.len() / 4 - 2` of these texels, and only when it is at least 0 (< 2^30,
+    // so positive as `i32`); the gather reads 8 bytes at `texels.as_ptr() + 4 * idx`,
     // which ends at most at the slice's end. Unaligned reads are allowed.
     unsafe { _mm256_i32gather_epi64::<4>(texels.as_ptr().cast(), idx) }
 }
@@ -516,9 +525,10 @@ fn gather_pairs(texels: &[u8], idx: __m128i) -> __m256i {
 #[target_feature(enable = "avx2,fma")]
 fn gather4(texels: &[u8], idx: __m128i) -> __m128i {
     debug_assert!(texels.len() >= 4 && texels.len() % 4 == 0);
-    // SAFETY: every index went through `index`, which clamps it to
-    // `texels.len() / 4 - 1` (< 2^30, so positive as `i32`); the gather reads 4 bytes at
-    // `texels.as_ptr() + 4 * idx`, inside the slice. Unaligned reads are allowed.
+    // SAFETY: every index went through `index`, which clamps it to `FastLevel::last`,
+    // `texels.len() / 4 - 1` of these texels (< 2^30, so positive as `i32`); the gather
+    // reads 4 bytes at `texels.as_ptr() + 4 * idx`, inside the slice. Unaligned reads
+    // are allowed.
     unsafe { _mm_i32gather_epi32::<4>(texels.as_ptr().cast(), idx) }
 }
 
