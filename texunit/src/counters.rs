@@ -21,6 +21,9 @@ pub const COUNTED_LEVELS: usize = 16;
 
 /// Sink for texture-unit statistics.
 pub trait Counters {
+    /// Whether [`Counters::texel`] records anything: a filter whose texel
+    /// enumeration for the counters is separate from its reads skips it when not.
+    const TEXELS: bool = true;
     /// Adds `n` lookups.
     fn lookups(&mut self, n: u64);
     /// Adds `n` probes.
@@ -38,6 +41,7 @@ pub trait Counters {
 pub struct NoCounters;
 
 impl Counters for NoCounters {
+    const TEXELS: bool = false;
     #[inline(always)]
     fn lookups(&mut self, _n: u64) {}
     #[inline(always)]

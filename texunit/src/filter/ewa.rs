@@ -30,13 +30,12 @@
 //! lane within 2e-3 and 99 % within 1e-5; on `plane` 99.99 % of the pixels are
 //! identical and none differs by more than 1/255).
 //!
-//! Built for AVX2 and FMA (the default x86-64-v3 target), that path runs eight chords
-//! side by side on power-of-two levels (`ewa_avx2.rs`: one texel of each chord per
-//! step, texels and weights gathered, the same chord ends, texels and weights as the
-//! portable loop), scanning in the direction of fewer vector steps; other levels and
-//! builds take the portable loop. Against it, on random footprints: 80 % of lanes
-//! identical and all within 6.6e-7 on the same scan direction, within 1.3e-4 with the
-//! chosen one (a texel on the cut moves).
+//! Built for AVX2 and FMA (the default x86-64-v3 target), that path runs a quad's four
+//! pixels side by side on power-of-two levels (`ewa_avx2.rs`: two chords of each
+//! pixel, one texel of each chord per step, texels and weights gathered, the same
+//! chord ends, texels and weights as the portable loop, scanning the same way); other
+//! levels and builds take the portable loop. Against it, on random footprints: 79 %
+//! of lanes identical and all within 9.6e-7 (`f32` sums in another order).
 //!
 //! Cost: each texel read is counted as a fetch; the bilinear unit is charged one tap
 //! per four texels of a lane's loop (as a hardware EWA built on a bilinear engine
@@ -533,7 +532,7 @@ struct RepeatScan<'a> {
 /// `sqrt(1/2)` of the centre and the ellipse reaches at least `0.87` texels from it,
 /// see [`RECONSTRUCTION`]).
 #[inline(always)]
-fn ewa_lane_repeat8<const COLS: bool, const SIMD: bool, C: Counters>(
+fn ewa_lane_repeat8<const COLS: bool, C: Counters>(
     sc: &RepeatScan<'_>,
     table: &[f32; PADDED],
     li: u32,
@@ -565,41 +564,6 @@ fn ewa_lane_repeat8<const COLS: bool, const SIMD: bool, C: Counters>(
         repeat_rel(across, base.1, i32::from(vf >= 0.5)),
     );
     let size = along.size();
-    #[cfg(all(
-        target_arch = "x86_64",
-        target_feature = "avx2",
-        target_feature = "fma"
-    ))]
-    if let (true, Some(l8)) = (SIMD, &sc.fast) {
-        let (a, b, cc) = sc.form;
-        let (dx, dy) = sc.bbox;
-        let bx = ((uf - dx).ceil(), (uf + dx).floor());
-        let ys = (small_int((vf - dy).ceil()), small_int((vf + dy).floor()));
-        let mask = size - 1;
-        let (acc, total, n) = l8.lane(
-            table,
-            (a * BIN_SCALE, b * BIN_SCALE, cc * BIN_SCALE),
-            &sc.chords,
-            (uf, vf),
-            bx,
-            ys,
-            base,
-            r,
-            |line, pos, m| {
-                for i in 0..m {
-                    let p = pos.wrapping_add(i as i32) as u32 & mask;
-                    let (x, y) = if COLS { (line, p) } else { (p, line) };
-                    c.texel(li, x, y);
-                }
-            },
-        );
-        return Sums {
-            acc,
-            total,
-            n: u64::from(n),
-            r: Some(r),
-        };
-    }
     let (mut acc, mut total, mut n) = (Vec4::ZERO, 0.0f32, 0u32);
     for_each_span(sc.form, &sc.chords, (uf, vf), sc.bbox, |sp| {
         let line = repeat_rel(across, base.1, sp.line);
@@ -647,18 +611,91 @@ fn ewa_lane_repeat8<const COLS: bool, const SIMD: bool, C: Counters>(
     sums
 }
 
-/// The estimated steps of the AVX2 chord loop over chords `ch` with bounding-box
-/// half-width `across` across them: batches of eight chords times the longest chord,
-/// plus a batch's setup.
-#[inline(always)]
-fn vector_steps(ch: &Chords, across: f32) -> f32 {
-    ((2.0 * across + 1.0) * 0.125).ceil() * (2.0 * ch.hw0.sqrt() + 5.0)
+/// [`ewa_lane_repeat8`] of a quad's live lanes at once on the AVX2 chord loop
+/// ([`avx2::Level8::quad`]), the level's RGBA8 `Repeat` scan `sc` prepared for it as
+/// `l8`; `(s, t, mask)` the quad, `(w, h)` the level's size. The counters see each
+/// lane's texels in the portable loop's order (its chords, from the same chord ends),
+/// lane by lane, when the counters record texels ([`Counters::TEXELS`]).
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx2",
+    target_feature = "fma"
+))]
+fn ewa_quad_repeat8<const COLS: bool, C: Counters>(
+    sc: &RepeatScan<'_>,
+    l8: &avx2::Level8<'_>,
+    table: &[f32; PADDED],
+    li: u32,
+    (s, t, mask): ([f32; 4], [f32; 4], u8),
+    (w, h): (f32, f32),
+    c: &mut C,
+) -> [Vec4; 4] {
+    let (along, across) = (sc.along, sc.across);
+    let stride = if COLS { sc.row } else { 4 };
+    let line_stride = if COLS { 4 } else { sc.row };
+    let bytes = sc.bytes;
+    let (dx, dy) = sc.bbox;
+    let mut px = [avx2::Pixel::DEAD; 4];
+    let mut live = [false; 4];
+    for i in 0..4 {
+        let (u, v) = (s[i] * w - 0.5, t[i] * h - 0.5);
+        if mask & (1 << i) == 0 || !(u.is_finite() && v.is_finite()) {
+            continue;
+        }
+        let (u, v) = if COLS { (v, u) } else { (u, v) };
+        let (fu, fv) = (u.floor(), v.floor());
+        let (uf, vf) = (u - fu, v - fv);
+        let base = (
+            along.wrap(Wrap::Repeat, fu as i64),
+            across.wrap(Wrap::Repeat, fv as i64),
+        );
+        let o = repeat_rel(along, base.0, i32::from(uf >= 0.5)) as usize * stride
+            + repeat_rel(across, base.1, i32::from(vf >= 0.5)) as usize * line_stride;
+        px[i] = avx2::Pixel {
+            frac: (uf, vf),
+            bx: ((uf - dx).ceil(), (uf + dx).floor()),
+            ys: (small_int((vf - dy).ceil()), small_int((vf + dy).floor())),
+            base,
+            r: texel_to_vec4_raw([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]),
+        };
+        live[i] = true;
+    }
+    let (a, b, cc) = sc.form;
+    let sums = l8.quad(
+        table,
+        (a * BIN_SCALE, b * BIN_SCALE, cc * BIN_SCALE),
+        &sc.chords,
+        &px,
+    );
+    core::array::from_fn(|i| {
+        if !live[i] {
+            return Vec4::ZERO;
+        }
+        let p = &px[i];
+        if C::TEXELS {
+            for_each_span(sc.form, &sc.chords, p.frac, sc.bbox, |sp| {
+                let line = repeat_rel(across, p.base.1, sp.line);
+                for k in 0..sp.n as i32 {
+                    let pos = repeat_rel(along, p.base.0, sp.pos.wrapping_add(k));
+                    let (x, y) = if COLS { (line, pos) } else { (pos, line) };
+                    c.texel(li, x, y);
+                }
+            });
+        }
+        let (acc, total, n) = sums[i];
+        // The bilinear unit takes four texels per operation.
+        c.taps(u64::from(n).div_ceil(4));
+        if total > 0.0 {
+            (p.r + acc / total) / 255.0
+        } else {
+            Vec4::ZERO
+        }
+    })
 }
 
-/// EWA of four lanes on level `li`; `SIMD`: the RGBA8 `Repeat` chords take the AVX2
-/// loop (where the build has it); `VDIR`: it scans in the direction of fewer
-/// [`vector_steps`] (else along the longer axis, as the portable loop).
-fn ewa_level4<const SIMD: bool, const VDIR: bool, C: Counters>(
+/// EWA of four lanes on level `li`; `SIMD`: the RGBA8 `Repeat` chords of
+/// power-of-two levels take the AVX2 quad loop (where the build has it).
+fn ewa_level4<const SIMD: bool, C: Counters>(
     tex: &Texture,
     sampler: &Sampler,
     plan: &EwaPlan,
@@ -683,14 +720,8 @@ fn ewa_level4<const SIMD: bool, const VDIR: bool, C: Counters>(
         _ => (Source::Linear, 1.0, border),
     };
     let table = padded_table();
-    // The portable loop scans along the longer axis (fewer chords); the AVX2 loop
-    // (power-of-two levels) runs eight chords side by side, so it costs about
-    // `ceil(chords / 8) · longest chord`: often fewer steps across a thin ellipse.
-    let cols = if SIMD && VDIR && lvl.axis_s().is_pot() && lvl.axis_t().is_pot() {
-        vector_steps(&k.cols, k.du) < vector_steps(&k.rows, k.dv)
-    } else {
-        k.dv > k.du
-    };
+    // Both loops scan along the longer axis: the fewer chords.
+    let cols = k.dv > k.du;
     let scan = match src {
         Source::Unorm8(bytes) if wrap == (Wrap::Repeat, Wrap::Repeat) => {
             let (ax, ay) = (lvl.axis_s(), lvl.axis_t());
@@ -726,11 +757,24 @@ fn ewa_level4<const SIMD: bool, const VDIR: bool, C: Counters>(
         _ => None,
     };
     let (s, t) = (s.to_array(), t.to_array());
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        target_feature = "fma"
+    ))]
+    if let Some((sc, l8)) = scan.as_ref().and_then(|sc| Some((sc, sc.fast.as_ref()?))) {
+        let quad = (s, t, mask);
+        return if cols {
+            ewa_quad_repeat8::<true, C>(sc, l8, table, li, quad, (w, h), c)
+        } else {
+            ewa_quad_repeat8::<false, C>(sc, l8, table, li, quad, (w, h), c)
+        };
+    }
     for_live_lanes(mask, |i| {
         let uv = (s[i] * w, t[i] * h);
         let sums = match (src, &scan) {
-            (_, Some(sc)) if cols => ewa_lane_repeat8::<true, SIMD, C>(sc, table, li, uv, c),
-            (_, Some(sc)) => ewa_lane_repeat8::<false, SIMD, C>(sc, table, li, uv, c),
+            (_, Some(sc)) if cols => ewa_lane_repeat8::<true, C>(sc, table, li, uv, c),
+            (_, Some(sc)) => ewa_lane_repeat8::<false, C>(sc, table, li, uv, c),
             _ => ewa_lane(lvl, src, wrap, table, &k, li, uv, border, c),
         };
         // The bilinear unit takes four texels per operation.
@@ -753,14 +797,14 @@ impl QuadKernel for EwaKernel {
         mask: u8,
         c: &mut C,
     ) -> [Vec4; 4] {
-        sample4_with::<SIMD, SIMD, C>(bs, s, t, fp, mask, c)
+        sample4_with::<SIMD, C>(bs, s, t, fp, mask, c)
     }
 }
 
 /// [`EwaKernel::sample4`]; `SIMD`: the RGBA8 `Repeat` chords take the AVX2 loop (where
-/// the build has it), else the portable one; `VDIR`: see [`ewa_level4`].
+/// the build has it), else the portable one.
 #[inline(always)]
-fn sample4_with<const SIMD: bool, const VDIR: bool, C: Counters>(
+fn sample4_with<const SIMD: bool, C: Counters>(
     bs: &BoundSampler<'_>,
     s: Vec4,
     t: Vec4,
@@ -775,11 +819,11 @@ fn sample4_with<const SIMD: bool, const VDIR: bool, C: Counters>(
     c.probes(u64::from(mask.count_ones()));
     let plan = ewa_plan(j, sampler.effective_max_anisotropy());
     let choice = levels_for(bs, plan.lambda_base);
-    let a = ewa_level4::<SIMD, VDIR, C>(tex, sampler, &plan, choice.lo, (s, t, mask), c);
+    let a = ewa_level4::<SIMD, C>(tex, sampler, &plan, choice.lo, (s, t, mask), c);
     if !choice.blends() {
         return a;
     }
-    let b = ewa_level4::<SIMD, VDIR, C>(tex, sampler, &plan, choice.hi, (s, t, mask), c);
+    let b = ewa_level4::<SIMD, C>(tex, sampler, &plan, choice.hi, (s, t, mask), c);
     let w = choice.hi_weight();
     for_live_lanes(mask, |i| a[i] + (b[i] - a[i]) * w)
 }
@@ -1029,52 +1073,69 @@ mod tests {
         }
     }
 
-    /// The AVX2 chord loop against the portable loop on the same footprints. Scanning
-    /// in the same direction: the same texels (equal counters) and weights, the sums
-    /// in another order: every lane within 2e-6 (measured 6.6e-7), 70 % identical
-    /// (measured 80 %). In its own direction (fewer vector steps): texels on the cut
-    /// may move, every lane within 5e-4 (measured 1.3e-4), 99.5 % within 1e-6
-    /// (measured 99.8 %), texel counts within 1e-5 (measured 1 in 10^8).
+    /// The AVX2 quad loop against the portable loop on the same footprints: the same
+    /// texels (equal counters) and weights, the sums in another order: every lane
+    /// within 2e-6 (measured 9.5e-7), 70 % identical (measured 79 %).
     #[test]
     fn simd_chords_match_the_portable_loop() {
         use crate::counters::FetchCounters;
-        let (mut lanes, mut exact, mut close, mut worst) = (0u64, 0u64, 0u64, 0.0f32);
-        let mut worst_dir = 0.0f32;
-        let (mut simd_n, mut port_n) = (0u64, 0u64);
+        let (mut lanes, mut exact, mut worst) = (0u64, 0u64, 0.0f32);
         repeat8_cases(|tex, smp, s, t, j| {
             let fp = Footprint::Jacobian(*j);
             let bs = BoundSampler::new(tex, smp);
             let (mut c1, mut c2) = (FetchCounters::default(), FetchCounters::default());
-            let mut c3 = FetchCounters::default();
-            let a = sample4_with::<true, false, _>(&bs, s, t, &fp, 0b1111, &mut c1);
-            let b = sample4_with::<false, false, _>(&bs, s, t, &fp, 0b1111, &mut c2);
-            let v = sample4_with::<true, true, _>(&bs, s, t, &fp, 0b1111, &mut c3);
+            let a = sample4_with::<true, _>(&bs, s, t, &fp, 0b1111, &mut c1);
+            let b = sample4_with::<false, _>(&bs, s, t, &fp, 0b1111, &mut c2);
             assert_eq!(c1, c2);
-            simd_n += c3.texel_fetches;
-            port_n += c2.texel_fetches;
-            for ((x, y), z) in a.iter().zip(&b).zip(&v) {
+            for (x, y) in a.iter().zip(&b) {
                 let d = (*x - *y).abs().max_element();
                 lanes += 1;
                 exact += u64::from(d == 0.0);
                 worst = worst.max(d);
-                let d = (*z - *y).abs().max_element();
-                close += u64::from(d <= 1e-6);
-                worst_dir = worst_dir.max(d);
             }
         });
-        eprintln!(
-            "same direction: worst {worst:e}, {exact} of {lanes} exact; own direction: worst \
-             {worst_dir:e}, {close} within 1e-6, texels {simd_n} vs {port_n}"
-        );
+        eprintln!("worst {worst:e}, {exact} of {lanes} exact");
         assert!(worst <= 2e-6, "worst lane {worst}");
         assert!(exact * 10 >= lanes * 7, "{exact} of {lanes} lanes exact");
-        assert!(worst_dir <= 5e-4, "worst lane {worst_dir}");
-        assert!(
-            close * 1000 >= lanes * 995,
-            "{close} of {lanes} lanes within 1e-6"
-        );
-        let rel = (simd_n as f64 - port_n as f64).abs() / port_n as f64;
-        assert!(rel < 1e-5, "texels {simd_n} vs {port_n}");
+    }
+
+    /// The AVX2 quad loop takes each lane on its own: against the whole quad, a
+    /// masked-off or non-finite lane comes back zero and leaves the others
+    /// bit-identical. And the counters see the portable loop's texels, taps and order
+    /// (scanning in the same direction), lane by lane.
+    #[test]
+    fn simd_quad_lanes_are_independent_and_counted_in_order() {
+        use crate::counters::{Log, NoCounters};
+        let (mut k, mut zeroed) = (0u32, 0u32);
+        repeat8_cases(|tex, smp, s, t, j| {
+            k += 1;
+            if k % 4 != 0 {
+                return;
+            }
+            let fp = Footprint::Jacobian(*j);
+            let bs = BoundSampler::new(tex, smp);
+            let (mut simd, mut port) = (Log::default(), Log::default());
+            let full = sample4_with::<true, _>(&bs, s, t, &fp, 0b1111, &mut simd);
+            let _ = sample4_with::<false, _>(&bs, s, t, &fp, 0b1111, &mut port);
+            assert_eq!(simd.0, port.0, "case {k}");
+            let mask = (k / 4 % 15 + 1) as u8;
+            let bad = (k / 60 % 4) as usize;
+            let mut s2 = s.to_array();
+            s2[bad] = [f32::NAN, f32::INFINITY][(k / 240 % 2) as usize];
+            let got =
+                sample4_with::<true, _>(&bs, Vec4::from_array(s2), t, &fp, mask, &mut NoCounters);
+            for i in 0..4 {
+                let want = if mask & (1 << i) == 0 || i == bad {
+                    zeroed += 1;
+                    Vec4::ZERO
+                } else {
+                    full[i]
+                };
+                let bits = |v: Vec4| v.to_array().map(f32::to_bits);
+                assert_eq!(bits(got[i]), bits(want), "case {k} lane {i} mask {mask:b}");
+            }
+        });
+        assert!(zeroed > 5000, "{zeroed}");
     }
 
     /// A constant texture comes back exactly on both loops, at any footprint.
@@ -1093,8 +1154,8 @@ mod tests {
             let tex = &flat[k as usize % 2];
             let fp = Footprint::Jacobian(*j);
             let bs = BoundSampler::new(tex, smp);
-            let a = sample4_with::<true, true, _>(&bs, s, t, &fp, 0b1111, &mut NoCounters);
-            let b = sample4_with::<false, false, _>(&bs, s, t, &fp, 0b1111, &mut NoCounters);
+            let a = sample4_with::<true, _>(&bs, s, t, &fp, 0b1111, &mut NoCounters);
+            let b = sample4_with::<false, _>(&bs, s, t, &fp, 0b1111, &mut NoCounters);
             assert_eq!(a, [want; 4]);
             assert_eq!(b, [want; 4]);
         });

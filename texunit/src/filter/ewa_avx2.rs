@@ -1,32 +1,33 @@
 //! The AVX2 form of the EWA chord loop of [`ewa`](super::ewa) for RGBA8 UNORM levels
-//! with `Repeat` on both axes, both a power of two: eight chords side by side, one
-//! texel of each per step.
+//! with `Repeat` on both axes, both a power of two: the four pixels of a quad side by
+//! side, two chords of each per batch, one texel of each chord per step.
 //!
 //! Eight texels of one chord per step would leave most lanes idle: the chords of the
 //! ellipses a scene produces are short (on `tu_time`'s plane 6.8 texels on average,
 //! most of them 3 to 8), and per-chord work (its ends, a square root, the run split
-//! at the wrap) would stay scalar. Across chords instead, per batch of eight
-//! consecutive chords (lines `j .. j + 8` across the scan axis):
-//! - the chord ends, the texel count and the forward differences of `q` are the
+//! at the wrap) would stay scalar. Across chords instead, lane `2p + e` takes pixel
+//! `p`'s lines `y0 + e, y0 + e + 2, ...` across the scan axis. The pixels share the
+//! quad's conic, so the chords of one batch, at the same offsets from their centres,
+//! are about equally long, and a batch costs as many steps as its longest chord:
+//! measured on `tu_time`'s plane, this takes 25 % less time than eight consecutive
+//! chords of one pixel per batch, pixel after pixel (whose last batch ran mostly
+//! empty, and whose setup and reductions were per pixel).
+//! - The chord ends, the texel count and the forward differences of `q` are the
 //!   portable `for_each_span`'s `f32` operations in the same order (no FMA
-//!   contraction), lane by lane: the same texels and the same weights;
-//! - per step, each lane's texel `pos + i` (wrapped by a mask: power-of-two axes) is
+//!   contraction), lane by lane: the same texels and the same weights.
+//! - Per step, each lane's texel `pos + i` (wrapped by a mask: power-of-two axes) is
 //!   read with one masked gather (lanes whose chord has ended are not read), its
 //!   weight gathered from the padded table at `round(q) mod PADDED` (the index masked
 //!   to the table, so every gather is in bounds whatever `q` is) and zeroed on the
-//!   ended lanes, `q` and `dq` stepped as in the portable loop;
-//! - `sum W (texel - r)` and `sum W` accumulate in vectors for the whole lane (texels
-//!   split into one vector per channel, no shuffles) and are reduced once at its end.
+//!   ended lanes, `q` and `dq` stepped as in the portable loop.
+//! - `sum W (texel - r)` and `sum W` accumulate in vectors for the whole quad (texels
+//!   split into one vector per channel, no shuffles; `r` per lane, its pixel's), and
+//!   each pixel's two lanes are added once at the end.
 //!
-//! A batch costs as many steps as its longest chord, so the caller scans in the
-//! direction of fewer estimated steps (`vector_steps`), which for thin ellipses is
-//! often across the major axis (more, shorter chords), unlike the portable loop.
-//!
-//! The sums are the portable loop's in another order, so on the same scan direction
-//! results differ by `f32` summation rounding only (the tests in `ewa.rs` bound both
-//! cases); a footprint of equal texels still sums exact zeros and comes back exactly.
-//! Texels are counted exactly: `counted` is called per chord (a no-op with
-//! `NoCounters`, so the stores feeding it are dead code).
+//! The sums are the portable loop's in another order, so results differ by `f32`
+//! summation rounding only (the tests in `ewa.rs` bound it); a footprint of equal
+//! texels still sums exact zeros and comes back exactly. The counters are fed by the
+//! caller, from the portable chord enumeration.
 //!
 //! Compiled when the build enables AVX2 and FMA (`.cargo/config.toml` targets
 //! x86-64-v3); other builds use the portable loop only.
@@ -47,16 +48,6 @@ struct Acc8 {
     w: __m256,
     /// The reference texel `r`, one channel per vector.
     r: [__m256; 4],
-}
-
-/// The sum of the eight lanes of `v`, pairwise.
-#[inline(always)]
-fn hsum(v: __m256) -> f32 {
-    let mut x = [0.0f32; 8];
-    // SAFETY: the build enables AVX (this module's `cfg`); the store writes the local
-    // array, `storeu` has no alignment requirement.
-    unsafe { _mm256_storeu_ps(x.as_mut_ptr(), v) };
-    ((x[0] + x[1]) + (x[2] + x[3])) + ((x[4] + x[5]) + (x[6] + x[7]))
 }
 
 /// An RGBA8 UNORM level with `Repeat` on both axes, both a power of two, prepared for
@@ -99,28 +90,32 @@ impl<'a> Level8<'a> {
             })
     }
 
-    /// The chord loop of one lane, eight chords (lines `y0 ..= y1` relative to the base
-    /// texel) at a time, one texel of each per iteration: the chord ends of
-    /// `for_each_span` and its forward differences of `q`, with the same `f32`
-    /// operations in the same order (so the same texels and weights), in vectors.
-    /// `form` is the conic times `BIN_SCALE`; `base` the base texel (wrapped);
-    /// `counted(line, pos, n)` is called per chord (wrapped line, unwrapped first
-    /// position, texels) for the counters. Returns `(sum W (texel - r), sum W, texels)`.
+    /// The chord loop of the four pixels of a quad, eight chords at a time: lane
+    /// `2p + e` takes pixel `p`'s lines `y0 + e, y0 + e + 2, ...` (its texels in
+    /// `px[p]`), one texel of each chord per iteration. The chord ends and the forward
+    /// differences of `q` are `for_each_span`'s, with the same `f32` operations in the
+    /// same order per lane (so the same texels and weights). `form` is the conic times
+    /// `BIN_SCALE`. Returns per pixel `(sum W (texel - r), sum W, texels)`; a dead
+    /// pixel (no lines) gets zeros.
+    ///
+    /// The pixels share the conic, so lines at the same offset from their centres
+    /// hold chords of about the same length: side by side in one batch, a quad needs
+    /// fewer steps than its pixels one after another (whose last batch of eight lines
+    /// ran mostly empty), and its per-pixel setup and reductions are done once.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    pub(super) fn lane(
+    pub(super) fn quad(
         &self,
         table: &[f32; PADDED],
         (a, b, c): (f32, f32, f32),
         ch: &Chords,
-        (fx, fy): (f32, f32),
-        (bx0, bx1): (f32, f32),
-        (y0, y1): (i32, i32),
-        base: (u32, u32),
-        r: Vec4,
-        mut counted: impl FnMut(u32, i32, u32),
-    ) -> (Vec4, f32, u32) {
-        let mut acc = Acc8::new(r);
+        px: &[Pixel; 4],
+    ) -> [(Vec4, f32, u32); 4] {
+        // Lines per lane: `ceil(lines / 2)` batches for the pixel with the most.
+        let batches = px
+            .iter()
+            .map(|p| (p.ys.1.saturating_sub(p.ys.0).saturating_add(2)).max(0) / 2)
+            .max()
+            .unwrap_or(0);
         // SAFETY: the build enables AVX2 and FMA (this module's `cfg`). Memory: the
         // table gathers' indices are masked to `0..PADDED` and `table` has `PADDED`
         // entries; the texel gathers' byte offsets are `(p << stride_shift) + (l <<
@@ -128,7 +123,24 @@ impl<'a> Level8<'a> {
         // offset, which `Level8::new` checked lies in `bytes` (below `2^31`, so the
         // `i32` offsets are exact); the stores write local arrays.
         unsafe {
-            let lane_i = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+            let spread_ps = |f: fn(&Pixel) -> f32| {
+                let v = [f(&px[0]), f(&px[1]), f(&px[2]), f(&px[3])];
+                _mm256_setr_ps(v[0], v[0], v[1], v[1], v[2], v[2], v[3], v[3])
+            };
+            let spread_i = |f: fn(&Pixel) -> i32| {
+                let v = [f(&px[0]), f(&px[1]), f(&px[2]), f(&px[3])];
+                _mm256_setr_epi32(v[0], v[0], v[1], v[1], v[2], v[2], v[3], v[3])
+            };
+            let mut acc = Acc8 {
+                acc: [_mm256_setzero_ps(); 4],
+                w: _mm256_setzero_ps(),
+                r: [
+                    spread_ps(|p| p.r.x),
+                    spread_ps(|p| p.r.y),
+                    spread_ps(|p| p.r.z),
+                    spread_ps(|p| p.r.w),
+                ],
+            };
             let zero = _mm256_setzero_ps();
             let magic = _mm256_set1_ps(MAGIC);
             let index_mask = _mm256_set1_epi32(PADDED as i32 - 1);
@@ -139,8 +151,16 @@ impl<'a> Level8<'a> {
             let one_i = _mm256_set1_epi32(1);
             let (va, vb, vc) = (_mm256_set1_ps(a), _mm256_set1_ps(b), _mm256_set1_ps(c));
             let ddq = _mm256_set1_ps(2.0 * a);
-            let (vfx, vfy) = (_mm256_set1_ps(fx), _mm256_set1_ps(fy));
-            let (vbx0, vbx1) = (_mm256_set1_ps(bx0), _mm256_set1_ps(bx1));
+            let (vfx, vfy) = (spread_ps(|p| p.frac.0), spread_ps(|p| p.frac.1));
+            let (vbx0, vbx1) = (spread_ps(|p| p.bx.0), spread_ps(|p| p.bx.1));
+            let (base_along, base_across) =
+                (spread_i(|p| p.base.0 as i32), spread_i(|p| p.base.1 as i32));
+            let first = _mm256_add_epi32(
+                spread_i(|p| p.ys.0),
+                _mm256_setr_epi32(0, 1, 0, 1, 0, 1, 0, 1),
+            );
+            // `j <= y1` as `y1 + 1 > j` (the lines are within `MAX_RADIUS + 1` of 0).
+            let end = _mm256_add_epi32(spread_i(|p| p.ys.1), one_i);
             let (hw0, hw1, slope) = (
                 _mm256_set1_ps(ch.hw0),
                 _mm256_set1_ps(ch.hw1),
@@ -150,10 +170,9 @@ impl<'a> Level8<'a> {
             let one = _mm256_set1_ps(1.0);
             let two = _mm256_set1_ps(2.0);
             let mut total_n = _mm256_setzero_si256();
-            let mut jb = y0;
-            while jb <= y1 {
-                let j = _mm256_add_epi32(_mm256_set1_epi32(jb), lane_i);
-                let live_chord = _mm256_cmpgt_epi32(_mm256_set1_epi32(y1.wrapping_add(1)), j);
+            for bi in 0..batches {
+                let j = _mm256_add_epi32(first, _mm256_set1_epi32(2 * bi));
+                let live_chord = _mm256_cmpgt_epi32(end, j);
                 let h = _mm256_sub_ps(_mm256_cvtepi32_ps(j), vfy);
                 let t = _mm256_sub_ps(hw0, _mm256_mul_ps(_mm256_mul_ps(hw1, h), h));
                 // `max` returns its second operand on NaN, as the portable `t > 0`.
@@ -186,30 +205,18 @@ impl<'a> Level8<'a> {
                     _mm256_mul_ps(va, _mm256_add_ps(_mm256_mul_ps(two, d0), one)),
                     bh,
                 );
-                let mut pos = _mm256_add_epi32(p0, _mm256_set1_epi32(base.0 as i32));
-                let line = _mm256_and_si256(
-                    _mm256_add_epi32(j, _mm256_set1_epi32(base.1 as i32)),
-                    across_mask,
-                );
+                let mut pos = _mm256_add_epi32(p0, base_along);
+                let line = _mm256_and_si256(_mm256_add_epi32(j, base_across), across_mask);
                 let line_off = _mm256_sll_epi32(line, line_shift);
                 let mut ns = [0i32; 8];
                 _mm256_storeu_si256(ns.as_mut_ptr().cast(), n);
-                let mut lines = [0i32; 8];
-                _mm256_storeu_si256(lines.as_mut_ptr().cast(), line);
-                let mut poss = [0i32; 8];
-                _mm256_storeu_si256(poss.as_mut_ptr().cast(), pos);
-                for k in 0..8 {
-                    if ns[k] > 0 {
-                        counted(lines[k] as u32, poss[k], ns[k] as u32);
-                    }
-                }
                 let steps = ns.iter().copied().max().unwrap_or(0);
                 let mut left = n;
                 for _ in 0..steps {
                     let live = _mm256_cmpgt_epi32(left, _mm256_setzero_si256());
                     let p = _mm256_and_si256(pos, along_mask);
                     let off = _mm256_add_epi32(line_off, _mm256_sll_epi32(p, stride_shift));
-                    let px = _mm256_mask_i32gather_epi32::<1>(
+                    let texels = _mm256_mask_i32gather_epi32::<1>(
                         _mm256_setzero_si256(),
                         self.bytes.as_ptr().cast(),
                         off,
@@ -218,40 +225,60 @@ impl<'a> Level8<'a> {
                     let idx =
                         _mm256_and_si256(_mm256_castps_si256(_mm256_add_ps(q, magic)), index_mask);
                     let w = _mm256_i32gather_ps::<4>(table.as_ptr(), idx);
-                    acc.add8(px, _mm256_and_ps(w, _mm256_castsi256_ps(live)));
+                    acc.add8(texels, _mm256_and_ps(w, _mm256_castsi256_ps(live)));
                     q = _mm256_add_ps(q, dq);
                     dq = _mm256_add_ps(dq, ddq);
                     pos = _mm256_add_epi32(pos, one_i);
                     left = _mm256_sub_epi32(left, one_i);
                 }
-                jb = jb.wrapping_add(8);
-                if jb < y0 {
-                    break;
-                }
             }
+            let lanes = |v: __m256| {
+                let mut x = [0.0f32; 8];
+                _mm256_storeu_ps(x.as_mut_ptr(), v);
+                x
+            };
+            let [r, g, b, a] = acc.acc.map(lanes);
+            let w = lanes(acc.w);
             let mut ns = [0u32; 8];
             _mm256_storeu_si256(ns.as_mut_ptr().cast(), total_n);
-            let (sum, total) = acc.finish();
-            (sum, total, ns.iter().sum())
+            core::array::from_fn(|p| {
+                let (l0, l1) = (2 * p, 2 * p + 1);
+                (
+                    Vec4::new(r[l0] + r[l1], g[l0] + g[l1], b[l0] + b[l1], a[l0] + a[l1]),
+                    w[l0] + w[l1],
+                    ns[l0] + ns[l1],
+                )
+            })
         }
     }
 }
 
-impl Acc8 {
-    /// Empty sums of texels relative to `r` (raw `0..=255` values).
-    #[inline(always)]
-    fn new(r: Vec4) -> Self {
-        // SAFETY: the build enables AVX2 (this module's `cfg`); no memory is touched.
-        unsafe {
-            let z = _mm256_setzero_ps();
-            Self {
-                acc: [z; 4],
-                w: z,
-                r: r.to_array().map(|c| _mm256_set1_ps(c)),
-            }
-        }
-    }
+/// One pixel of [`Level8::quad`], relative to its base texel (the floor of its
+/// centre, wrapped): the centre's fraction `(fx, fy)` in `[0, 1)` (along, across the
+/// scan axis), the bounding box's bounds `(bx0, bx1)` along the scan axis, its lines
+/// `y0 ..= y1` across it (none for a dead pixel), the base texel and the reference
+/// texel `r` (raw values).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Pixel {
+    pub(super) frac: (f32, f32),
+    pub(super) bx: (f32, f32),
+    pub(super) ys: (i32, i32),
+    pub(super) base: (u32, u32),
+    pub(super) r: Vec4,
+}
 
+impl Pixel {
+    /// A pixel without lines (masked off, or a non-finite centre).
+    pub(super) const DEAD: Self = Self {
+        frac: (0.0, 0.0),
+        bx: (0.0, 0.0),
+        ys: (0, -1),
+        base: (0, 0),
+        r: Vec4::ZERO,
+    };
+}
+
+impl Acc8 {
     /// Adds eight texels `px` (RGBA8, texel `k` in lane `k`) weighted by `w`, channel
     /// by channel (no shuffles: the weights apply lane for lane).
     #[inline(always)]
@@ -272,12 +299,5 @@ impl Acc8 {
             }
             self.w = _mm256_add_ps(self.w, w);
         }
-    }
-
-    /// `(sum W (texel - r), sum W)`.
-    #[inline(always)]
-    fn finish(&self) -> (Vec4, f32) {
-        let [r, g, b, a] = self.acc.map(hsum);
-        (Vec4::new(r, g, b, a), hsum(self.w))
     }
 }
