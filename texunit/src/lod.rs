@@ -622,8 +622,9 @@ mod tests {
             1e-45,
             3e38,
         ];
-        // How often the vector form answered (else both sides are the scalar path).
-        let mut vector = 0;
+        // How often the vector form answered (else both sides are the scalar path); a
+        // cell, as only builds with the vector form count.
+        let vector = core::cell::Cell::new(0u32);
         for i in 0..300_000u32 {
             let mut j = || match i % 5 {
                 // Random bit patterns (every exponent, subnormals, NaN, infinities).
@@ -657,7 +658,7 @@ mod tests {
                 target_feature = "fma"
             ))]
             {
-                vector += u32::from(avx2::lambda_length_pair(&a, &b).is_some());
+                vector.set(vector.get() + u32::from(avx2::lambda_length_pair(&a, &b).is_some()));
             }
         }
         // The ordinary derivatives (three cases in five) reach the vector form.
@@ -666,7 +667,7 @@ mod tests {
             target_feature = "avx2",
             target_feature = "fma"
         )) {
-            assert!(vector > 150_000, "{vector}");
+            assert!(vector.get() > 150_000, "{}", vector.get());
         }
     }
 
