@@ -525,6 +525,51 @@ struct RepeatScan<'a> {
     fast: Option<avx2::Level8<'a>>,
 }
 
+/// Where one lane's chords start on a [`RepeatScan`]: its centre relative to its base
+/// texel (the floor of the centre, wrapped) and the reference texel `r`.
+#[derive(Clone, Copy, Debug)]
+struct Origin {
+    /// The centre's fraction in `[0, 1)` along and across the scan axis.
+    frac: (f32, f32),
+    /// The base texel (wrapped), along and across the scan axis.
+    base: (u32, u32),
+    /// The texel nearest the centre (raw values).
+    r: Vec4,
+}
+
+impl RepeatScan<'_> {
+    /// The [`Origin`] of a lane centred at texel-space `(u, v)`; `None` when not finite.
+    #[inline(always)]
+    fn origin<const COLS: bool>(&self, (u, v): (f32, f32)) -> Option<Origin> {
+        // Texel centres at i + 1/2: shift so they sit at integers.
+        let (u, v) = (u - 0.5, v - 0.5);
+        if !(u.is_finite() && v.is_finite()) {
+            return None;
+        }
+        let (u, v) = if COLS { (v, u) } else { (u, v) };
+        let (fu, fv) = (u.floor(), v.floor());
+        let frac = (u - fu, v - fv);
+        let base = (
+            self.along.wrap(Wrap::Repeat, fu as i64),
+            self.across.wrap(Wrap::Repeat, fv as i64),
+        );
+        let r = self.texel::<COLS>(
+            repeat_rel(self.along, base.0, i32::from(frac.0 >= 0.5)),
+            repeat_rel(self.across, base.1, i32::from(frac.1 >= 0.5)),
+        );
+        Some(Origin { frac, base, r })
+    }
+
+    /// Texel `p` along the scan axis on line `l` across it (raw values).
+    #[inline(always)]
+    fn texel<const COLS: bool>(&self, p: u32, l: u32) -> Vec4 {
+        let (stride, line_stride) = if COLS { (self.row, 4) } else { (4, self.row) };
+        let o = p as usize * stride + l as usize * line_stride;
+        let b = self.bytes;
+        texel_to_vec4_raw([b[o], b[o + 1], b[o + 2], b[o + 3]])
+    }
+}
+
 /// [`ewa_lane`] for an RGBA8 UNORM level with `Repeat` on both axes (the common
 /// case): no border, every chord one or more in-range runs of one texel line,
 /// addressed by byte offset; `COLS`: scanning columns. The reference texel `r` is the
@@ -540,29 +585,18 @@ fn ewa_lane_repeat8<const COLS: bool, C: Counters>(
     c: &mut C,
 ) -> Sums {
     let mut sums = Sums::default();
-    let (u, v) = (u - 0.5, v - 0.5);
-    if !(u.is_finite() && v.is_finite()) {
+    let Some(Origin {
+        frac: (uf, vf),
+        base,
+        r,
+    }) = sc.origin::<COLS>((u, v))
+    else {
         return sums;
-    }
-    let (u, v) = if COLS { (v, u) } else { (u, v) };
-    let (fu, fv) = (u.floor(), v.floor());
-    let (uf, vf) = (u - fu, v - fv);
+    };
     let (along, across) = (sc.along, sc.across);
-    let base = (
-        along.wrap(Wrap::Repeat, fu as i64),
-        across.wrap(Wrap::Repeat, fv as i64),
-    );
     let stride = if COLS { sc.row } else { 4 };
     let line_stride = if COLS { 4 } else { sc.row };
     let bytes = sc.bytes;
-    let texel_at = |p: u32, l: u32| {
-        let o = p as usize * stride + l as usize * line_stride;
-        texel_to_vec4_raw([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]])
-    };
-    let r = texel_at(
-        repeat_rel(along, base.0, i32::from(uf >= 0.5)),
-        repeat_rel(across, base.1, i32::from(vf >= 0.5)),
-    );
     let size = along.size();
     let (mut acc, mut total, mut n) = (Vec4::ZERO, 0.0f32, 0u32);
     for_each_span(sc.form, &sc.chords, (uf, vf), sc.bbox, |sp| {
@@ -631,32 +665,23 @@ fn ewa_quad_repeat8<const COLS: bool, C: Counters>(
     c: &mut C,
 ) -> [Vec4; 4] {
     let (along, across) = (sc.along, sc.across);
-    let stride = if COLS { sc.row } else { 4 };
-    let line_stride = if COLS { 4 } else { sc.row };
-    let bytes = sc.bytes;
     let (dx, dy) = sc.bbox;
     let mut px = [avx2::Pixel::DEAD; 4];
     let mut live = [false; 4];
     for i in 0..4 {
-        let (u, v) = (s[i] * w - 0.5, t[i] * h - 0.5);
-        if mask & (1 << i) == 0 || !(u.is_finite() && v.is_finite()) {
+        if mask & (1 << i) == 0 {
             continue;
         }
-        let (u, v) = if COLS { (v, u) } else { (u, v) };
-        let (fu, fv) = (u.floor(), v.floor());
-        let (uf, vf) = (u - fu, v - fv);
-        let base = (
-            along.wrap(Wrap::Repeat, fu as i64),
-            across.wrap(Wrap::Repeat, fv as i64),
-        );
-        let o = repeat_rel(along, base.0, i32::from(uf >= 0.5)) as usize * stride
-            + repeat_rel(across, base.1, i32::from(vf >= 0.5)) as usize * line_stride;
+        let Some(Origin { frac, base, r }) = sc.origin::<COLS>((s[i] * w, t[i] * h)) else {
+            continue;
+        };
+        let (uf, vf) = frac;
         px[i] = avx2::Pixel {
-            frac: (uf, vf),
+            frac,
             bx: ((uf - dx).ceil(), (uf + dx).floor()),
             ys: (small_int((vf - dy).ceil()), small_int((vf + dy).floor())),
             base,
-            r: texel_to_vec4_raw([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]),
+            r,
         };
         live[i] = true;
     }
