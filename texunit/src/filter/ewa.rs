@@ -70,8 +70,9 @@ use crate::unorm::texel_to_vec4_raw;
 #[path = "ewa_avx2.rs"]
 mod avx2;
 
-/// Whether the RGBA8 `Repeat` chords take the AVX2 loop ([`avx2`], eight texels per
-/// iteration): when the build enables AVX2 and FMA.
+/// Whether the RGBA8 `Repeat` chords take the AVX2 quad loop (`ewa_avx2.rs`, eight
+/// chords per step: two of each of the quad's pixels): when the build enables AVX2 and
+/// FMA.
 const SIMD: bool = cfg!(all(
     target_arch = "x86_64",
     target_feature = "avx2",

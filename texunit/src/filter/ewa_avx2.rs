@@ -51,7 +51,7 @@ struct Acc8 {
 }
 
 /// An RGBA8 UNORM level with `Repeat` on both axes, both a power of two, prepared for
-/// [`Level8::lane`]: texel `(p, l)` (position `p` along the scan axis, line `l` across
+/// [`Level8::quad`]: texel `(p, l)` (position `p` along the scan axis, line `l` across
 /// it) at byte `(p << stride_shift) + (l << line_shift)`.
 #[derive(Clone, Copy)]
 pub(super) struct Level8<'a> {
