@@ -60,9 +60,11 @@ fn quads() -> Vec<QuadCoords> {
     out
 }
 
-/// Whether `TU_SINGLE` asks for one quad per call instead of pairs.
+/// Whether `TU_SINGLE` asks for one quad per call instead of pairs (read once, not
+/// per pass).
 fn single() -> bool {
-    std::env::var_os("TU_SINGLE").is_some()
+    static SINGLE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *SINGLE.get_or_init(|| std::env::var_os("TU_SINGLE").is_some())
 }
 
 /// One pass over `quads` with kernel `K`; returns a checksum so the work is kept.
@@ -90,9 +92,15 @@ fn pass_one<K: QuadKernel, const PAIRS: bool>(
     let bs = BoundSampler::new(tex, smp);
     if PAIRS {
         // Two at a time, as the renderer hands a block's quads over.
-        for q in quads.chunks_exact(2) {
+        let pairs = quads.chunks_exact(2);
+        let odd = pairs.remainder();
+        for q in pairs {
             let c = bs.sample_quad_pair::<K, _>([&q[0], &q[1]], [ALL_LANES; 2], &mut NoCounters);
             acc += c[0][0].x + c[0][3].y + c[1][0].x + c[1][3].y;
+        }
+        for q in odd {
+            let c = bs.sample_quad::<K, _>(q, ALL_LANES, &mut NoCounters);
+            acc += c[0].x + c[3].y;
         }
         return acc;
     }

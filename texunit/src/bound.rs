@@ -185,13 +185,8 @@ mod tests {
     use crate::NoCounters;
 
     fn pairs_equal_two_lookups<K: QuadKernel>(smp: &Sampler, tex: &Texture, seed: u32) {
-        let mut bits = seed;
-        let mut next = move || {
-            bits ^= bits << 13;
-            bits ^= bits >> 17;
-            bits ^= bits << 5;
-            bits as f32 / u32::MAX as f32
-        };
+        let mut bits = crate::test_rng::xorshift32(seed);
+        let mut next = move || bits() as f32 / u32::MAX as f32;
         let b = BoundSampler::new(tex, smp);
         for i in 0..3000 {
             // Footprints from magnified to far minified, anisotropic ones included;
@@ -256,18 +251,10 @@ mod tests {
                 tri.mipmap_mode = crate::sampler::MipmapMode::Nearest;
                 tri.min_filter = crate::sampler::Filter::Nearest;
                 pairs_equal_two_lookups::<MipmapKernel>(&tri, tex, seed);
-                for (m, n) in [
-                    (AnisoMethod::Spec, 0),
-                    (AnisoMethod::Feline, 1),
-                    (AnisoMethod::Ewa, 2),
-                ] {
-                    let smp = Sampler::anisotropic(wrap, m, 16.0);
-                    match n {
-                        0 => pairs_equal_two_lookups::<AnisoKernel>(&smp, tex, seed),
-                        1 => pairs_equal_two_lookups::<FelineKernel>(&smp, tex, seed),
-                        _ => pairs_equal_two_lookups::<EwaKernel>(&smp, tex, seed),
-                    }
-                }
+                let aniso = |m| Sampler::anisotropic(wrap, m, 16.0);
+                pairs_equal_two_lookups::<AnisoKernel>(&aniso(AnisoMethod::Spec), tex, seed);
+                pairs_equal_two_lookups::<FelineKernel>(&aniso(AnisoMethod::Feline), tex, seed);
+                pairs_equal_two_lookups::<EwaKernel>(&aniso(AnisoMethod::Ewa), tex, seed);
             }
         }
     }

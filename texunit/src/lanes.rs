@@ -115,13 +115,7 @@ mod tests {
 
     #[test]
     fn agrees_with_the_scalar_rules() {
-        let mut seed = 0x1234_5678_u32;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            seed
-        };
+        let mut next = crate::test_rng::xorshift32(0x1234_5678);
         for size in [1u32, 2, 3, 5, 7, 16, 100, 1024, 1000, 32768] {
             let ax = axis(size);
             for _ in 0..4000 {

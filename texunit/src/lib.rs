@@ -59,6 +59,9 @@ pub mod texture;
 pub mod unorm;
 pub mod verify;
 
+#[cfg(test)]
+mod test_rng;
+
 pub use bound::BoundSampler;
 pub use counters::{Counters, FetchCounters, NoCounters};
 pub use filter::{

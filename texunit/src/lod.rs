@@ -240,17 +240,16 @@ pub(crate) const LOG2_COEFFS: [f64; 11] = [
 #[must_use]
 pub(crate) fn log2_f64(x: f64) -> f64 {
     debug_assert!(x.is_normal() && x > 0.0);
-    const C: [f64; 11] = LOG2_COEFFS;
     let bits = x.to_bits();
     let k = (bits.wrapping_sub(SQRT_HALF_BITS) as i64) >> 52;
     let r = f64::from_bits(bits.wrapping_sub((k << 52) as u64)) - 1.0;
     let r2 = r * r;
     let r4 = r2 * r2;
     let r8 = r4 * r4;
-    let p = |i: usize| C[i + 1].mul_add(r, C[i]);
+    let p = |i: usize| LOG2_COEFFS[i + 1].mul_add(r, LOG2_COEFFS[i]);
     let q0 = r2.mul_add(p(2), p(0));
     let q1 = r2.mul_add(p(6), p(4));
-    let q2 = r2.mul_add(C[10], p(8));
+    let q2 = r2.mul_add(LOG2_COEFFS[10], p(8));
     let q = r8.mul_add(q2, r4.mul_add(q1, q0));
     r.mul_add(q, k as f64)
 }

@@ -165,13 +165,8 @@ mod tests {
 
     #[test]
     fn gaussian_weights_match_the_exponentials() {
-        let mut seed = 0x9e37_79b9_u32;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            f64::from(seed) / f64::from(u32::MAX)
-        };
+        let mut bits = crate::test_rng::xorshift32(0x9e37_79b9);
+        let mut next = || f64::from(bits()) / f64::from(u32::MAX);
         for n in 1..=MAX_PROBES {
             for _ in 0..50 {
                 let major = (1.0 + 64.0 * next()) as f32;

@@ -280,13 +280,8 @@ mod tests {
     /// levels, fast and portable taps.
     #[test]
     fn probe_lines_equal_their_probes_one_at_a_time() {
-        let mut bits = 0x2545_f491u32;
-        let mut next = move || {
-            bits ^= bits << 13;
-            bits ^= bits >> 17;
-            bits ^= bits << 5;
-            bits as f32 / u32::MAX as f32
-        };
+        let mut bits = crate::test_rng::xorshift32(0x2545_f491);
+        let mut next = move || bits() as f32 / u32::MAX as f32;
         let (mut paired, mut single_level) = (0, 0);
         for (w, h) in [(64, 64), (37, 23)] {
             let tex = Texture::test_pattern(w, h);

@@ -413,8 +413,6 @@ pub(crate) fn linear4x2_quad<C: Counters>(
     linear4x2_outlined(lo, hi, p, sampler, lanes, c)
 }
 
-/// The two taps of [`linear4x2_quad`] one level at a time (where the shared AVX2
-/// addressing does not apply), as a call: see [`linear4_outlined`].
 /// [`linear4x2_quad`] of two quads, each on its own two levels (`levels[q]`), quad
 /// `0` first: the same values and counts as two calls; on the AVX2 taps the two quads'
 /// work runs in one straight sequence so that their dependency chains overlap.
@@ -457,6 +455,8 @@ pub(crate) fn linear4x2_quad_pair<C: Counters>(
     ]
 }
 
+/// The two taps of [`linear4x2_quad`] one level at a time (where the shared AVX2
+/// addressing does not apply), as a call: see [`linear4_outlined`].
 #[inline(never)]
 fn linear4x2_outlined<C: Counters>(
     lo: &LevelView<'_>,
@@ -604,9 +604,10 @@ pub(crate) fn linear4_portable<C: Counters>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::counters::FetchCounters;
+    use crate::counters::{FetchCounters, Log};
     use crate::filter::{BilinearKernel, Kernel, NearestKernel};
     use crate::sampler::Wrap;
+    use crate::test_rng::xorshift32;
 
     fn tex() -> Texture {
         Texture::from_fn(8, 4, |x, y| {
@@ -615,17 +616,6 @@ mod tests {
         .unwrap()
     }
 
-    /// A xorshift stream from `seed` (non-zero).
-    fn xorshift(mut seed: u32) -> impl FnMut() -> u32 {
-        move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            seed
-        }
-    }
-
-    /// A `w x h` UNORM8 texture whose neighbouring texels all differ.
     /// Four lanes' random `(s, t)` within `±scale / 2` for a scale of 2, 40, 3e4 or 3e6
     /// (in and far outside the AVX2 taps' exact range), and a random lane mask.
     fn random_lanes(next: &mut impl FnMut() -> u32) -> (Vec4, Vec4, u8) {
@@ -679,7 +669,7 @@ mod tests {
     /// (power of two or not), wraps and sub-texel bits.
     #[test]
     fn vector_taps_equal_the_portable_path_bit_for_bit() {
-        let mut next = xorshift(0x9e37_79b9);
+        let mut next = xorshift32(0x9e37_79b9);
         let sizes = [(16, 8), (7, 5), (1, 1), (64, 1), (3, 32)];
         for_each_case(&sizes, Sampler::bilinear, |tex, smp, p| {
             let view = LevelView::of(tex.base(), 0, p);
@@ -734,17 +724,14 @@ mod tests {
     /// and sub-texel bits.
     #[test]
     fn two_level_taps_equal_two_single_level_taps() {
-        let mut next = xorshift(0x2545_f491);
+        let mut next = xorshift32(0x2545_f491);
         let sizes = [(16, 8), (7, 5), (64, 2), (3, 32), (2, 2)];
         for_each_case(&sizes, Sampler::trilinear, |tex, smp, p| {
             let wrap = smp.wrap_s;
             let (lo, hi) = (LevelView::new(tex, 0, p), LevelView::new(tex, 1, p));
             for _ in 0..1000 {
                 let (s, t, mask) = random_lanes(&mut next);
-                let (mut c1, mut c2) = (
-                    crate::counters::Log::default(),
-                    crate::counters::Log::default(),
-                );
+                let (mut c1, mut c2) = (Log::default(), Log::default());
                 let fused = linear4x2_quad(&lo, &hi, p, smp, (s, t, mask), &mut c1);
                 c2.taps(u64::from(mask.count_ones()));
                 let a = linear4_quad(&lo, p, smp, (s, t, mask), &mut c2);
