@@ -21,6 +21,7 @@ mod aniso;
 mod bilinear;
 mod ewa;
 mod feline;
+mod line;
 mod mipmap;
 mod nearest;
 pub mod taps;

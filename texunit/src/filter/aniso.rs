@@ -8,10 +8,14 @@ use glam::Vec4;
 
 use crate::bound::BoundSampler;
 use crate::counters::Counters;
+use crate::filter::line::Probes;
 use crate::filter::mipmap::{levels_for, LevelTaps, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
 use crate::lod::anisotropy;
 use crate::sampler::Pipeline;
+
+/// The largest probe count: [`MAX_ANISOTROPY`](crate::sampler::MAX_ANISOTROPY).
+const MAX_PROBES: usize = 64;
 
 /// The spec-style anisotropic kernel ([`Pipeline::Aniso`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -41,9 +45,16 @@ impl QuadKernel for AnisoKernel {
             return levels.sample4(sampler, s, t, mask, c);
         }
         let axis = bs.to_normalized(a.axis);
-        // Box weights: a sum of N equal f32 values is exact in f64, so a constant
-        // stays exact.
-        let offsets = (1..=n).map(|i| (i as f32 / (n + 1) as f32 - 0.5, 1.0));
-        levels.sample_line(sampler, (s, t, mask), axis, offsets, f64::from(n), c)
+        let mut d = [0.0f32; MAX_PROBES];
+        let n_us = (n as usize).min(MAX_PROBES);
+        for (i, d) in d[..n_us].iter_mut().enumerate() {
+            *d = (i + 1) as f32 / (n + 1) as f32 - 0.5;
+        }
+        let probes = Probes {
+            d: &d[..n_us],
+            w: None,
+            total: n_us as f64,
+        };
+        levels.sample_line(sampler, (s, t, mask), axis, &probes, c)
     }
 }

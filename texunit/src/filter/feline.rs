@@ -18,6 +18,7 @@ use glam::Vec4;
 
 use crate::bound::BoundSampler;
 use crate::counters::Counters;
+use crate::filter::line::Probes;
 use crate::filter::mipmap::{levels_for, LevelTaps, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
 use crate::lod::{Ellipse, Jacobian};
@@ -149,13 +150,16 @@ impl QuadKernel for FelineKernel {
         let mut weights = [0.0f64; MAX_PROBES];
         let n_us = n as usize;
         let total = gaussian_weights(&plan, &mut weights[..n_us]);
-        // Accumulated in f64: for a constant the quotient rounds back to it exactly.
-        let probes = weights
-            .iter()
-            .enumerate()
-            .take(n_us)
-            .map(|(k, &w)| ((k as f32 - (n - 1) as f32 * 0.5) * plan.spacing, w));
-        levels.sample_line(sampler, (s, t, mask), dir, probes, total, c)
+        let mut d = [0.0f32; MAX_PROBES];
+        for (k, d) in d[..n_us].iter_mut().enumerate() {
+            *d = (k as f32 - (n - 1) as f32 * 0.5) * plan.spacing;
+        }
+        let probes = Probes {
+            d: &d[..n_us],
+            w: Some(&weights[..n_us]),
+            total,
+        };
+        levels.sample_line(sampler, (s, t, mask), dir, &probes, c)
     }
 }
 

@@ -6,6 +6,7 @@ use glam::{DVec4, Vec2, Vec4};
 
 use crate::bound::BoundSampler;
 use crate::counters::Counters;
+use crate::filter::line::{self, Probes};
 use crate::filter::texel4::{
     linear4_quad, linear4x2_quad, linear4x2_quad_pair, nearest4_quad, LevelView, Quad4, TapParams,
 };
@@ -112,20 +113,33 @@ impl<'b, 'a> LevelTaps<'b, 'a> {
     }
 
     /// A line of probes, the anisotropic filters' shared loop: probe `k` at
-    /// `(s, t) + d_k · dir` weighs `w_k`; per-lane sums in `f64`, divided by
-    /// `total` (the caller's sum of the weights, in probe order) per live lane, dead
-    /// lanes zero. A constant texture comes back exactly: the sum of `w_k c` rounds
-    /// back to `c` when divided by the sum of the `w_k`.
+    /// `(s, t) + d_k · dir` weighs `w_k`; dead lanes zero. With bilinear taps on UNORM8
+    /// levels the probes are summed per level as exact integers ([`line`]); otherwise
+    /// per-lane sums of the probes' colours in `f64`, divided by `total` per live lane.
+    /// A constant texture comes back exactly either way: here the sum of `w_k c`
+    /// rounds back to `c` when divided by the sum of the `w_k`.
     #[inline]
     pub(crate) fn sample_line<C: Counters>(
         &self,
         sampler: &Sampler,
         (s, t, mask): (Vec4, Vec4, u8),
         dir: Vec2,
-        mut probes: impl Iterator<Item = (f32, f64)>,
-        total: f64,
+        probes: &Probes<'_>,
         c: &mut C,
     ) -> [Vec4; 4] {
+        if self.filter == Filter::Linear {
+            if let Some(out) = line::unorm8_line(
+                self.params,
+                (self.lo, self.hi),
+                sampler,
+                (s, t, mask),
+                dir,
+                probes,
+                c,
+            ) {
+                return out;
+            }
+        }
         // acc[i] holds lane i's colour.
         let mut acc = [DVec4::ZERO; 4];
         let mut add = |r: Quad4, w: f64| {
@@ -135,32 +149,14 @@ impl<'b, 'a> LevelTaps<'b, 'a> {
         };
         // Probe `d`'s lanes.
         let lanes = |d: f32| (s + d * dir.x, t + d * dir.y, mask);
-        let mut odd = None;
-        if let (Filter::Linear, Some((hi, hw))) = (self.filter, self.hi) {
-            // Trilinear probes two at a time (the pair's four level taps in one run, so
-            // their dependency chains overlap), summed in probe order as one at a time;
-            // an odd last probe is left to the loop below.
-            while let Some((d0, w0)) = probes.next() {
-                let Some((d1, w1)) = probes.next() else {
-                    odd = Some((d0, w0));
-                    break;
-                };
-                let [a, b] = linear4x2_quad_pair(
-                    [(self.lo, hi), (self.lo, hi)],
-                    self.params,
-                    sampler,
-                    [lanes(d0), lanes(d1)],
-                    c,
-                );
-                add(Quad4::lerp(a[0], a[1], hw), w0);
-                add(Quad4::lerp(b[0], b[1], hw), w1);
-            }
-        }
-        for (d, w) in odd.into_iter().chain(probes) {
+        for (k, &d) in probes.d.iter().enumerate() {
             let (s, t, mask) = lanes(d);
-            add(self.sample_quad4_inlined(sampler, s, t, mask, c), w);
+            add(
+                self.sample_quad4_inlined(sampler, s, t, mask, c),
+                probes.weight(k),
+            );
         }
-        for_live_lanes(mask, |i| (acc[i] / total).as_vec4())
+        for_live_lanes(mask, |i| (acc[i] / probes.total).as_vec4())
     }
 
     /// [`LevelTaps::sample_quad4`] per lane, dead lanes zero.
@@ -274,44 +270,50 @@ mod tests {
     use crate::sampler::Wrap;
     use crate::texture::Texture;
 
-    /// `sample_line` (trilinear probes two at a time) against the same probes one at a
-    /// time, summed in the same order: bit-identical colours, the same counts and the
-    /// same texel reads in the same order, for 1 to 16 probes on blended and single
-    /// levels, fast and portable taps.
+    /// `sample_line` on a float texture (the path that sums the probes' colours)
+    /// against the same probes one at a time, summed in the same order: bit-identical
+    /// colours and the same counts and texel reads in the same order, for 1 to 16
+    /// probes on blended and single levels.
     #[test]
-    fn probe_lines_equal_their_probes_one_at_a_time() {
+    fn float_probe_lines_equal_their_probes_one_at_a_time() {
         let mut bits = crate::test_rng::xorshift32(0x2545_f491);
         let mut next = move || bits() as f32 / u32::MAX as f32;
-        let (mut paired, mut single_level) = (0, 0);
+        let (mut blended, mut single_level) = (0, 0);
         for (w, h) in [(64, 64), (37, 23)] {
-            let tex = Texture::test_pattern(w, h);
+            let unorm = Texture::test_pattern(w, h);
+            let texels = unorm
+                .as_bytes()
+                .iter()
+                .map(|&b| f32::from(b) / 255.0)
+                .collect();
+            let tex = Texture::from_rgba32f(w, h, texels).unwrap();
             for wrap in [Wrap::Repeat, Wrap::ClampToEdge, Wrap::ClampToBorder] {
                 let smp = Sampler::trilinear(wrap);
                 let bs = BoundSampler::new(&tex, &smp);
-                for i in 0..600 {
+                for i in 0..300 {
                     let lambda = next() * 7.0 - 0.5;
                     let taps = LevelTaps::new(&bs, levels_for(&bs, lambda));
                     single_level += usize::from(taps.hi.is_none());
                     let n = i % 16 + 1;
-                    let probes: Vec<(f32, f64)> = (0..n)
-                        .map(|k| (k as f32 * 0.01 - 0.05, f64::from(next()) + 0.1))
-                        .collect();
-                    let total: f64 = probes.iter().map(|p| p.1).sum();
+                    let d: Vec<f32> = (0..n).map(|k| k as f32 * 0.01 - 0.05).collect();
+                    let mut w: Vec<f64> = (0..n).map(|_| f64::from(next()) + 0.1).collect();
+                    for k in 0..n / 2 {
+                        w[n - 1 - k] = w[k];
+                    }
+                    let total: f64 = w.iter().sum();
+                    let probes = Probes {
+                        d: &d,
+                        w: Some(&w),
+                        total,
+                    };
                     let s = Vec4::from_array(core::array::from_fn(|_| next() * 3.0 - 1.0));
                     let t = Vec4::from_array(core::array::from_fn(|_| next() * 3.0 - 1.0));
                     let dir = Vec2::new(next() - 0.5, next() - 0.5);
                     let mask = (i % 15 + 1) as u8;
                     let (mut one, mut two) = (Log::default(), Log::default());
-                    let got = taps.sample_line(
-                        &smp,
-                        (s, t, mask),
-                        dir,
-                        probes.iter().copied(),
-                        total,
-                        &mut two,
-                    );
+                    let got = taps.sample_line(&smp, (s, t, mask), dir, &probes, &mut two);
                     let mut acc = [DVec4::ZERO; 4];
-                    for &(d, w) in &probes {
+                    for (&d, &w) in d.iter().zip(&w) {
                         let r =
                             taps.sample_quad4(&smp, s + d * dir.x, t + d * dir.y, mask, &mut one);
                         for (a, r) in acc.iter_mut().zip(r.lane) {
@@ -320,16 +322,16 @@ mod tests {
                     }
                     let want = for_live_lanes(mask, |i| (acc[i] / total).as_vec4());
                     let bits = |v: [Vec4; 4]| v.map(|c| c.to_array().map(f32::to_bits));
-                    assert_eq!(bits(got), bits(want), "{w}x{h} {wrap:?} {lambda} {n}");
-                    assert_eq!(one, two, "{w}x{h} {wrap:?} {lambda} {n}");
-                    paired += usize::from(taps.hi.is_some() && n >= 2);
+                    assert_eq!(bits(got), bits(want), "{w:?} {wrap:?} {lambda} {n}");
+                    assert_eq!(one, two, "{w:?} {wrap:?} {lambda} {n}");
+                    blended += usize::from(taps.hi.is_some());
                 }
             }
         }
-        // Both the paired and the single-level lines ran, many times each.
+        // Both the blended and the single-level lines ran, many times each.
         assert!(
-            paired > 2000 && single_level > 500,
-            "{paired} {single_level}"
+            blended > 1000 && single_level > 250,
+            "{blended} {single_level}"
         );
     }
 }

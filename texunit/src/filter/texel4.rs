@@ -26,6 +26,12 @@ use crate::unorm::{texel_to_vec4_raw, UNORM8_SCALE};
 ))]
 #[path = "texel4_avx2.rs"]
 mod avx2;
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx2",
+    target_feature = "fma"
+))]
+pub(crate) use avx2::{gather_pairs, interleave, FastAxis, FastLevel, FastSampler};
 
 /// Whether the level-0 kernels' byte fast path applies: UNORM8 data and wrap modes
 /// that never read the border.
@@ -85,22 +91,33 @@ impl<'a> LevelView<'a> {
         }
     }
 
+    /// The level prepared for the AVX2 taps, when they apply to it and the sampler.
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        target_feature = "fma"
+    ))]
+    #[inline(always)]
+    pub(crate) fn fast(&self) -> Option<&avx2::FastLevel<'a>> {
+        self.fast.as_ref()
+    }
+
     /// The `s` axis.
     #[inline(always)]
-    fn ax(&self) -> Axis {
+    pub(crate) fn ax(&self) -> Axis {
         self.lvl.axis_s()
     }
 
     /// The `t` axis.
     #[inline(always)]
-    fn ay(&self) -> Axis {
+    pub(crate) fn ay(&self) -> Axis {
         self.lvl.axis_t()
     }
 
     /// The bytes of a UNORM8 level, four per texel, row-major (`None` for the other
     /// formats).
     #[inline(always)]
-    fn unorm(&self) -> Option<&'a [u8]> {
+    pub(crate) fn unorm(&self) -> Option<&'a [u8]> {
         self.lvl.bytes_unorm8()
     }
 
@@ -127,13 +144,13 @@ pub(crate) fn texel_at(bytes: &[u8], w: u32, x: u32, y: u32) -> [u8; 4] {
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct TapParams {
     /// Sub-texel bits of the linear weights.
-    bits: u32,
+    pub(crate) bits: u32,
     /// `2^bits`.
     one: f32,
     /// The border colour, linear.
     border: Vec4,
     /// Whether a wrap mode can address the border (else no index is [`BORDER`]).
-    uses_border: bool,
+    pub(crate) uses_border: bool,
     /// The sampler's part of the AVX2 taps' decision: its wraps and constants, `None`
     /// when it uses the border (then no level takes them).
     #[cfg(all(
@@ -145,6 +162,17 @@ pub(crate) struct TapParams {
 }
 
 impl TapParams {
+    /// The sampler's part of the AVX2 taps, when it takes them.
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        target_feature = "fma"
+    ))]
+    #[inline(always)]
+    pub(crate) fn fast(&self) -> Option<&avx2::FastSampler> {
+        self.fast.as_ref()
+    }
+
     #[inline(always)]
     pub(crate) fn new(sampler: &Sampler) -> Self {
         let bits = u32::from(sampler.effective_sub_texel_bits());

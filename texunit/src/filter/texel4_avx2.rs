@@ -61,10 +61,10 @@ struct Wrapped {
 /// `min(max(i & and, 0), hi)` (`Repeat` on a power-of-two axis: `and = hi = size - 1`;
 /// `ClampToEdge`: `and = !0`, `hi = size - 1`).
 #[derive(Clone, Copy, Debug)]
-struct FastAxis {
-    size: f32,
-    and: i32,
-    hi: i32,
+pub(crate) struct FastAxis {
+    pub(crate) size: f32,
+    pub(crate) and: i32,
+    pub(crate) hi: i32,
 }
 
 impl FastAxis {
@@ -96,12 +96,12 @@ pub(crate) struct FastSampler {
     /// Whether `s`, `t` repeat (else they clamp to the edge).
     repeat: [bool; 2],
     /// Sub-texel bits of the bilinear weights.
-    bits: u32,
+    pub(crate) bits: u32,
     /// `2^(bits+1)`, `2^bits`, `255 · 2^(2 bits)`, [`linear_bound`].
-    unit: f32,
+    pub(crate) unit: f32,
     one: f32,
     scale: f32,
-    bound: f32,
+    pub(crate) bound: f32,
 }
 
 impl FastSampler {
@@ -128,16 +128,16 @@ impl FastSampler {
 /// A UNORM8 level prepared once per draw for the AVX2 taps (see the module docs).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct FastLevel<'a> {
-    texels: &'a [u8],
+    pub(crate) texels: &'a [u8],
     /// Row length in texels.
-    w: i32,
+    pub(crate) w: i32,
     /// The last texel index, `texels.len() / 4 - 1`: the bound of single-texel reads.
-    last: i32,
+    pub(crate) last: i32,
     /// The last index an 8-byte pair read may start at, `texels.len() / 4 - 2`; `-1` for
     /// a level of one texel, which has no pairs (and whose taps never find neighbours).
-    pair_last: i32,
-    s: FastAxis,
-    t: FastAxis,
+    pub(crate) pair_last: i32,
+    pub(crate) s: FastAxis,
+    pub(crate) t: FastAxis,
 }
 
 impl<'a> FastLevel<'a> {
@@ -305,7 +305,7 @@ pub(crate) fn linear4x2_pair(
 /// one 8-byte element, the layout [`gather_pairs`] reads.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-fn interleave(t0: __m128i, t1: __m128i) -> __m256i {
+pub(crate) fn interleave(t0: __m128i, t1: __m128i) -> __m256i {
     _mm256_set_m128i(_mm_unpackhi_epi32(t0, t1), _mm_unpacklo_epi32(t0, t1))
 }
 
@@ -511,7 +511,7 @@ fn index(x: __m128i, y: __m128i, w: __m128i, n_last: __m128i) -> __m128i {
 /// elements `[t(idx0), t(idx0 + 1), t(idx1), ...]`.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-fn gather_pairs(texels: &[u8], idx: __m128i) -> __m256i {
+pub(crate) fn gather_pairs(texels: &[u8], idx: __m128i) -> __m256i {
     debug_assert!(texels.len() >= 8 && texels.len() % 4 == 0);
     // SAFETY: every index went through `index` with the bound `FastLevel::pair_last`,
     // `texels.len() / 4 - 2` of these texels, and only when it is at least 0 (< 2^30,
