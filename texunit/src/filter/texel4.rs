@@ -724,6 +724,37 @@ mod tests {
         });
     }
 
+    /// The AVX2 taps against the portable path where the fixed-point coordinate
+    /// `floor(u · size · 2^(bits+1))` lies just below `±2^k` for `k` in 23..=26, where
+    /// subtracting `2^bits` steps into the next binade (the portable `f32` difference
+    /// is exact only up to `2^24`; the fast path's range ends there).
+    #[test]
+    fn taps_at_binade_edges_equal_the_portable_path() {
+        let sizes = [(16, 8), (7, 5), (2, 8)];
+        let mut compared = 0;
+        for_each_case(&sizes, Sampler::bilinear, |tex, smp, p| {
+            let view = LevelView::of(tex.base(), 0, p);
+            let unit = (2u32 << smp.effective_sub_texel_bits()) as f32;
+            for k in 23..=26 {
+                for j in 0..700 {
+                    for sign in [-1.0f32, 1.0] {
+                        let x = sign * ((1u64 << k) as f32 - j as f32);
+                        let s = Vec4::splat(x / (tex.width() as f32 * unit));
+                        let t = Vec4::splat(x / (tex.height() as f32 * unit));
+                        let mask = 0b1111;
+                        let (mut c1, mut c2) = (FetchCounters::default(), FetchCounters::default());
+                        let fast = linear4_quad(&view, p, smp, (s, t, mask), &mut c1);
+                        let port = linear4_portable(&view, p, smp, (s, t, mask), &mut c2);
+                        assert_eq!(fast.lane, port.lane, "{s} {t} {smp:?}");
+                        assert_eq!(c1, c2);
+                        compared += 1;
+                    }
+                }
+            }
+        });
+        assert!(compared > 100_000, "{compared}");
+    }
+
     /// Runs `f(texture, sampler, its tap constants)` over pattern textures of `sizes`,
     /// the wraps `Repeat`, `ClampToEdge`, `MirroredRepeat` and sub-texel bits 0, 3, 8
     /// of the sampler `base(wrap)`.
