@@ -17,6 +17,27 @@ use crate::sampler::Pipeline;
 /// The largest probe count: [`MAX_ANISOTROPY`](crate::sampler::MAX_ANISOTROPY).
 const MAX_PROBES: usize = 64;
 
+/// `OFFSETS[n - 1][i]`: the distance of probe `i` of `n` along the major axis,
+/// `(i + 1) / (n + 1) - 0.5` in `f32` (evenly spaced, the ends a spacing inside the
+/// footprint), computed once at compile time: the divisions were 4 % of an anisotropic
+/// lookup's instructions.
+static OFFSETS: [[f32; MAX_PROBES]; MAX_PROBES] = offsets();
+
+/// The table [`OFFSETS`].
+const fn offsets() -> [[f32; MAX_PROBES]; MAX_PROBES] {
+    let mut t = [[0.0; MAX_PROBES]; MAX_PROBES];
+    let mut n = 1;
+    while n <= MAX_PROBES {
+        let mut i = 0;
+        while i < n {
+            t[n - 1][i] = (i + 1) as f32 / (n + 1) as f32 - 0.5;
+            i += 1;
+        }
+        n += 1;
+    }
+    t
+}
+
 /// The spec-style anisotropic kernel ([`Pipeline::Aniso`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct AnisoKernel;
@@ -45,16 +66,32 @@ impl QuadKernel for AnisoKernel {
             return levels.sample4(sampler, s, t, mask, c);
         }
         let axis = bs.to_normalized(a.axis);
-        let mut d = [0.0f32; MAX_PROBES];
-        let n_us = (n as usize).min(MAX_PROBES);
-        for (i, d) in d[..n_us].iter_mut().enumerate() {
-            *d = (i + 1) as f32 / (n + 1) as f32 - 0.5;
-        }
+        let n_us = (n as usize).clamp(1, MAX_PROBES);
         let probes = Probes {
-            d: &d[..n_us],
+            d: &OFFSETS[n_us - 1][..n_us],
             w: None,
             total: n_us as f64,
         };
         levels.sample_line(sampler, (s, t, mask), axis, &probes, c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The compile-time table holds the same `f32` values as the division at run time.
+    #[test]
+    fn offsets_are_the_runtime_divisions() {
+        for (n, row) in (1..=MAX_PROBES).zip(&OFFSETS) {
+            for (i, d) in row.iter().enumerate() {
+                let want = if i < n {
+                    (i + 1) as f32 / (n + 1) as f32 - 0.5
+                } else {
+                    0.0
+                };
+                assert_eq!(d.to_bits(), want.to_bits(), "{n} {i}");
+            }
+        }
     }
 }

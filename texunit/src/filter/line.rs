@@ -274,10 +274,11 @@ mod tests {
         (d, w, total)
     }
 
-    /// Four lanes' coordinates within `±scale / 2`, at a scale of 2, 40, 3e4 or 3e6 (in
-    /// and far outside the AVX2 addressing's exact range).
+    /// Four lanes' coordinates within `±scale / 2`, at a scale of 2, 40, 3e4, 1e5 or 3e6
+    /// (in, at the edge of, and far outside the AVX2 addressing's exact range, which
+    /// ends at `|s| · size` = `2^21` for 8 sub-texel bits: 64-texel levels at `s` ~ 3e4).
     fn lanes(next: &mut impl FnMut() -> f32) -> (Vec4, Vec4) {
-        let scale = [2.0f32, 2.0, 40.0, 3e4, 3e6][(next() * 4.99) as usize];
+        let scale = [2.0f32, 2.0, 40.0, 3e4, 1e5, 3e6][(next() * 5.99) as usize];
         let mut coord = || Vec4::from_array(core::array::from_fn(|_| (next() - 0.5) * scale));
         (coord(), coord())
     }
@@ -313,8 +314,15 @@ mod tests {
                     let p = bs.params();
                     for i in 0..600 {
                         let li = (next() * tex.level_count() as f32) as u32;
-                        let lo = bs.view(li.min(tex.level_count() - 1));
-                        let hi = bs.view((li + 1).min(tex.level_count() - 1));
+                        let (mut lo, mut hi) = (
+                            bs.view(li.min(tex.level_count() - 1)),
+                            bs.view((li + 1).min(tex.level_count() - 1)),
+                        );
+                        // Now and then the second level the finer one (range-checked
+                        // then).
+                        if i % 5 == 0 {
+                            (lo, hi) = (hi, lo);
+                        }
                         let levels = (lo, (i % 3 != 0).then_some((hi, next())));
                         let n = i % 64 + 1;
                         let (d, wts, total) = probes(&mut next, n, 0.5, i % 2 == 0);
@@ -341,7 +349,11 @@ mod tests {
                             continue;
                         };
                         let bits = |v: [Vec4; 4]| v.map(|c| c.to_array().map(f32::to_bits));
-                        assert_eq!(bits(got), bits(want), "{w}x{h} {wrap:?} {i} {s} {t}");
+                        assert_eq!(
+                            bits(got),
+                            bits(want),
+                            "{w}x{h} {wrap:?} {i} {s} {t} {dir} {d:?}"
+                        );
                         simd += 1;
                     }
                 }

@@ -45,10 +45,13 @@ pub(crate) fn line<const L: usize>(
     // the intrinsics and `#[target_feature]` helpers here require; the gathers' own
     // safety is argued at `gather8` and `texel4::gather_pairs`.
     unsafe {
-        let sums = if probes.w.is_none() {
-            sums::<L, true>(levels, fs, st, dir, probes)?
-        } else {
-            sums::<L, false>(levels, fs, st, dir, probes)?
+        // Per line, not per pass: the weights' kind, and whether both axes repeat
+        // (their wrap is then one `and`, the power-of-two mask).
+        let sums = match (probes.w.is_none(), fs.repeat == [true; 2]) {
+            (true, true) => sums::<L, true, true>(levels, fs, st, dir, probes)?,
+            (true, false) => sums::<L, true, false>(levels, fs, st, dir, probes)?,
+            (false, true) => sums::<L, false, true>(levels, fs, st, dir, probes)?,
+            (false, false) => sums::<L, false, false>(levels, fs, st, dir, probes)?,
         };
         Some(finish(sums, scale_total, hw))
     }
@@ -60,7 +63,7 @@ pub(crate) fn line<const L: usize>(
 /// accumulated in `i32` and converted once, else in `f64` as `S + w_j · P`.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-fn sums<const L: usize, const BOX: bool>(
+fn sums<const L: usize, const BOX: bool, const REPEAT: bool>(
     levels: [&FastLevel<'_>; L],
     fs: &FastSampler,
     (s, t): (Vec4, Vec4),
@@ -68,6 +71,10 @@ fn sums<const L: usize, const BOX: bool>(
     probes: &Probes<'_>,
 ) -> Option<[[__m256d; 4]; L]> {
     let (d, n) = (probes.d, probes.d.len());
+    // Coarser levels need no range check of their own: a level no larger than the
+    // first has coordinates `|st · size · 2^(bits+1)|` no larger (the products and the
+    // floor are monotonic in `size`), and NaN is NaN on every level.
+    let check = levels.map(|l| l.s.size > levels[0].s.size || l.t.size > levels[0].t.size);
     let mut acc_i = [[_mm256_setzero_si256(); 2]; L];
     let mut acc_f = [[_mm256_setzero_pd(); 4]; L];
     for j in 0..n.div_ceil(2) {
@@ -82,7 +89,9 @@ fn sums<const L: usize, const BOX: bool>(
             let (f, in_s) = floor8(fs, &levels[k].s, x);
             let (g, in_t) = floor8(fs, &levels[k].t, y);
             (fx[k], fy[k]) = (f, g);
-            ok = _mm256_and_ps(ok, _mm256_and_ps(in_s, in_t));
+            if k == 0 || check[k] {
+                ok = _mm256_and_ps(ok, _mm256_and_ps(in_s, in_t));
+            }
         }
         if _mm256_movemask_ps(ok) != 0xff {
             return None;
@@ -92,8 +101,8 @@ fn sums<const L: usize, const BOX: bool>(
             let r = tap8(
                 lvl,
                 fs,
-                steps8(fs, &lvl.s, fx[k]),
-                steps8(fs, &lvl.t, fy[k]),
+                steps8::<REPEAT>(fs, &lvl.s, fx[k]),
+                steps8::<REPEAT>(fs, &lvl.t, fy[k]),
             );
             let p02 = _mm256_add_epi32(r[0], _mm256_and_si256(r[2], keep));
             let p13 = _mm256_add_epi32(r[1], _mm256_and_si256(r[3], keep));
@@ -188,9 +197,10 @@ fn floor8(fs: &FastSampler, a: &FastAxis, st: __m256) -> (__m256, __m256) {
 
 /// The isotropic taps' integer steps on floored in-range `f`:
 /// `fixed = f - 2^bits`, `i0 = fixed >> (bits + 1)`, `α = (fixed mod 2^(bits+1)) >> 1`,
-/// both indices wrapped as `min(max(i & and, 0), hi)`.
+/// both indices wrapped as `min(max(i & and, 0), hi)`, or as `i & and` when `REPEAT`
+/// says the axis repeats (`and = hi = size - 1`, a power of two: the same value).
 #[inline(always)]
-fn steps8(fs: &FastSampler, a: &FastAxis, f: __m256) -> Axis8 {
+fn steps8<const REPEAT: bool>(fs: &FastSampler, a: &FastAxis, f: __m256) -> Axis8 {
     // SAFETY: see the module docs: the build enables AVX2 and FMA.
     unsafe {
         let fixed = _mm256_sub_epi32(_mm256_cvtps_epi32(f), _mm256_set1_epi32(1 << fs.bits));
@@ -201,8 +211,13 @@ fn steps8(fs: &FastSampler, a: &FastAxis, f: __m256) -> Axis8 {
             _mm256_set1_epi32(a.hi),
             _mm256_setzero_si256(),
         );
-        let wrap =
-            |i: __m256i| _mm256_min_epi32(_mm256_max_epi32(_mm256_and_si256(i, and), zero), hi);
+        let wrap = |i: __m256i| {
+            if REPEAT {
+                _mm256_and_si256(i, and)
+            } else {
+                _mm256_min_epi32(_mm256_max_epi32(_mm256_and_si256(i, and), zero), hi)
+            }
+        };
         Axis8 {
             lo: wrap(i0),
             hi: wrap(_mm256_add_epi32(i0, _mm256_set1_epi32(1))),
