@@ -100,9 +100,20 @@ impl Kernel for BilinearKernel {
 #[inline(always)]
 pub(crate) fn taps4(axis: Axis, wrap: Wrap, st: Vec4, bits: u32) -> ([u32; 4], [u32; 4], [f32; 4]) {
     let unit = (1u32 << (bits + 1)) as f32;
-    let fixed = floor4(st * axis.size_f32() * unit) - Vec4::splat((1u32 << bits) as f32);
-    let i0 = floor_fast(fixed * (1.0 / unit));
-    let alpha = floor_fast((fixed - i0 * unit) * 0.5);
+    let half = (1u32 << bits) as f32;
+    // `fixed = floor(x) - 2^bits` is not formed: past 2^24 that difference can fall into
+    // the next binade as an odd multiple of its spacing and round. Instead
+    // `floor(x) = q · unit + r` (`q = floor(floor(x) / unit)`, `r` in `[0, unit)`), all
+    // exact for `|floor(x)| < 2^(25 + bits)` (`q · unit` is a multiple of `unit` below
+    // `2^24 · unit`, `r` a small integer), and `fixed = (q - 1) · unit + (r + 2^bits)`
+    // when `r < 2^bits`, else `q · unit + (r - 2^bits)`.
+    let f = floor4(st * axis.size_f32() * unit);
+    let q = floor_fast(f * (1.0 / unit));
+    let r = f - q * unit;
+    let below = r.cmplt(Vec4::splat(half));
+    let i0 = q - Vec4::select(below, Vec4::ONE, Vec4::ZERO);
+    let frac = r - half + Vec4::select(below, Vec4::splat(unit), Vec4::ZERO);
+    let alpha = floor_fast(frac * 0.5);
     (
         wrap4(axis, wrap, i0),
         wrap4(axis, wrap, i0 + Vec4::ONE),
@@ -116,6 +127,38 @@ mod tests {
     use crate::unorm::texel_to_vec4;
 
     const WRAPS: [Wrap; 2] = [Wrap::Repeat, Wrap::ClampToEdge];
+
+    /// `taps4` against the scalar `linear_taps` (exact, in `i64`) where the fixed-point
+    /// coordinate lies near `±2^k`, where `floor(x) - 2^bits` in `f32` would round: the
+    /// same wrapped indices and weights, every wrap without border, 0 to 8 bits, up to
+    /// the `2^(25 + bits)` of its exact range (beyond the AVX2 taps' `2^(22 + bits)`).
+    #[test]
+    fn taps4_is_exact_at_binade_edges() {
+        for size in [1u32, 4, 7, 1024] {
+            let axis = crate::address::Axis::new(core::num::NonZeroU32::new(size).unwrap());
+            for bits in 0..=8u32 {
+                let unit = (2u32 << bits) as f32;
+                for k in 20..=(24 + bits).min(31) {
+                    for j in -300i64..300 {
+                        for sign in [-1.0f32, 1.0] {
+                            let x = sign * ((1i64 << k) + j) as f32;
+                            let st = Vec4::splat(x / (size as f32 * unit));
+                            for wrap in [Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat] {
+                                let (x0, x1, a) = taps4(axis, wrap, st, bits);
+                                let t = linear_taps(st.x * axis.size_f32(), bits as u8);
+                                let want = (
+                                    axis.wrap(wrap, t.i0),
+                                    axis.wrap(wrap, t.i0.saturating_add(1)),
+                                );
+                                assert_eq!((x0[0], x1[0]), want, "{x} {size} {bits} {wrap:?}");
+                                assert_eq!(a[0], t.alpha as f32, "{x} {size} {bits}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
 
     /// Every texel distinct.
     fn tex(w: u32, h: u32) -> Texture {

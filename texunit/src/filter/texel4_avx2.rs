@@ -8,7 +8,7 @@
 //! anisotropic lookup: UNORM8 bytes, a repeating axis a power of two) decide whether a
 //! level takes this path; both wraps are then written as one
 //! branch-free `min(max(i & and, 0), hi)`. Each tap then still checks its coordinates:
-//! `|u · size · 2^(bits+1)|` below [`linear_bound`] (`2^24 - 2^bits + 1`),
+//! `|u · size · 2^(bits+1)|` below [`linear_bound`] (`2^30` at the default 8 bits),
 //! else `None` and the caller takes the portable path. Within that range every step is
 //! exact integer arithmetic (flooring an integer-valued `f32`, shifts and masks), the
 //! same values the portable path computes in `f32`, and the blend is the same exact
@@ -35,22 +35,19 @@ use crate::unorm::UNORM8_SCALE;
 /// products with the row width stay far inside `i32`).
 const MAX_ABS: f32 = 1_073_741_824.0;
 
-/// The bound on `|floor(u · size · 2^(bits+1))|` below which the portable path's
-/// `floor(x) - 2^bits` is exact in `f32`: an integer of magnitude at most `2^24` is,
-/// and `|floor(x) - 2^bits| <= |floor(x)| + 2^bits`, so `|floor(x)| <= 2^24 - 2^bits`
-/// suffices: below `2^24 - 2^bits + 1` (an integer below `2^24`, exact). Every later
-/// step (division by `2^(bits+1)`, the remainder, the halving) is then exact too, so the
-/// integer arithmetic here gives the same values. In texels the range is
-/// `|u · size| < 2^(23 - bits)`, 32768 at 8 sub-texel bits, beyond which lookups take
-/// the portable path.
-///
-/// (The bound was `2^(22 + bits)` before: past `2^24` the difference can land in the
-/// next binade as an odd multiple of that binade's spacing and round. The probe-line
-/// test found it at `t · size · 2^9` just above `-2^24`; `texel4`'s binade-edge test
-/// now covers it.)
+/// The bound on `|floor(u · size · 2^(bits+1))|` below which the fast path computes:
+/// `2^(22 + bits)`, at most `2^30`, so `floor(x) - 2^bits`, the indices and their
+/// products with the row width stay far inside `i32`. The portable path
+/// (`bilinear::taps4`) is exact there too: it splits `floor(x)` by `2^(bits+1)` instead
+/// of subtracting `2^bits` in `f32`, exact below `2^(25 + bits)`; so both give the same
+/// integers. (It did subtract, which rounds where the difference falls into the next
+/// binade past `2^24` as an odd multiple of its spacing: the two paths differed just
+/// below `-2^k`, found by the probe-line test at `t · size · 2^9` near `-2^24`;
+/// `texel4`'s binade-edge test covers it.)
 #[inline(always)]
 fn linear_bound(bits: u32) -> f32 {
-    ((1u32 << 24) - (1u32 << bits) + 1) as f32
+    // 2^e built from its exponent bits (`powi` is a libcall).
+    f32::from_bits((127 + (22 + bits).min(30)) << 23)
 }
 
 /// The wrapped texel indices of four lanes along one axis.
