@@ -24,6 +24,10 @@ pub trait Counters {
     /// Whether [`Counters::texel`] records anything: a filter whose texel
     /// enumeration for the counters is separate from its reads skips it when not.
     const TEXELS: bool = true;
+    /// Whether [`Counters::texel`] reads its `(x, y)` (the cache model does, the fetch
+    /// counts do not): a filter whose counted texels come from a separate addressing
+    /// pass skips that pass when not, and calls [`Counters::texels`].
+    const ADDRESSES: bool = true;
     /// Adds `n` lookups.
     fn lookups(&mut self, n: u64);
     /// Adds `n` probes.
@@ -32,6 +36,14 @@ pub trait Counters {
     fn taps(&mut self, n: u64);
     /// One texel of `level` read from memory at `(x, y)` (in range).
     fn texel(&mut self, level: u32, x: u32, y: u32);
+    /// `n` texels of `level` read from memory, addresses not given: what filters call
+    /// instead of [`Counters::texel`] when [`Counters::ADDRESSES`] is false.
+    #[inline]
+    fn texels(&mut self, level: u32, n: u64) {
+        for _ in 0..n {
+            self.texel(level, 0, 0);
+        }
+    }
     /// `n` border-colour texels read (no memory access).
     fn border(&mut self, n: u64);
 }
@@ -42,6 +54,7 @@ pub struct NoCounters;
 
 impl Counters for NoCounters {
     const TEXELS: bool = false;
+    const ADDRESSES: bool = false;
     #[inline(always)]
     fn lookups(&mut self, _n: u64) {}
     #[inline(always)]
@@ -50,6 +63,8 @@ impl Counters for NoCounters {
     fn taps(&mut self, _n: u64) {}
     #[inline(always)]
     fn texel(&mut self, _level: u32, _x: u32, _y: u32) {}
+    #[inline(always)]
+    fn texels(&mut self, _level: u32, _n: u64) {}
     #[inline(always)]
     fn border(&mut self, _n: u64) {}
 }
@@ -99,6 +114,7 @@ impl FetchCounters {
 }
 
 impl Counters for FetchCounters {
+    const ADDRESSES: bool = false;
     #[inline]
     fn lookups(&mut self, n: u64) {
         self.lookups = self.lookups.saturating_add(n);
@@ -113,9 +129,13 @@ impl Counters for FetchCounters {
     }
     #[inline]
     fn texel(&mut self, level: u32, _x: u32, _y: u32) {
-        self.texel_fetches = self.texel_fetches.saturating_add(1);
+        self.texels(level, 1);
+    }
+    #[inline]
+    fn texels(&mut self, level: u32, n: u64) {
+        self.texel_fetches = self.texel_fetches.saturating_add(n);
         let i = (level as usize).min(COUNTED_LEVELS - 1);
-        self.per_level[i] = self.per_level[i].saturating_add(1);
+        self.per_level[i] = self.per_level[i].saturating_add(n);
     }
     #[inline]
     fn border(&mut self, n: u64) {

@@ -27,8 +27,9 @@
 //! `f32` rounding gives the isotropic tap's `c / 255` (tested for every byte).
 //!
 //! The counters see the probes in probe order, each level's tap per live lane and then
-//! its texels, exactly as the isotropic taps count them; the texels come from the
-//! portable addressing, and only for counters that record texels.
+//! its texels, exactly as the isotropic taps count them; the texels' addresses come
+//! from the portable addressing, computed only for counters that read them
+//! ([`Counters::ADDRESSES`]: the cache model, not the fetch counts).
 
 use glam::{DVec4, Vec2, Vec4};
 
@@ -230,7 +231,9 @@ fn count<C: Counters, const L: usize>(
         let (sk, tk) = (s + dk * dir.x, t + dk * dir.y);
         for v in levels {
             c.taps(live);
-            if C::TEXELS {
+            if C::TEXELS && !C::ADDRESSES {
+                c.texels(v.li, 4 * live);
+            } else if C::TEXELS {
                 let (x0, x1, _) = taps4(v.ax(), sampler.wrap_s, sk, p.bits);
                 let (y0, y1, _) = taps4(v.ay(), sampler.wrap_t, tk, p.bits);
                 for i in (0..4).filter(|i| mask >> i & 1 == 1) {
@@ -248,7 +251,7 @@ fn count<C: Counters, const L: usize>(
 mod tests {
     use super::*;
     use crate::bound::BoundSampler;
-    use crate::counters::Log;
+    use crate::counters::{FetchCounters, Log};
     use crate::filter::mipmap::{levels_for, LevelTaps};
     use crate::sampler::Wrap;
     use crate::test_rng::xorshift32;
@@ -394,7 +397,8 @@ mod tests {
 
     /// Against the probes' `f32` colours summed in `f64` (the path of the other formats):
     /// within `4e-7` per channel, the roundings that summing the integers skips; the
-    /// same counts and texel reads in the same order; dead lanes zero.
+    /// same counts and texel reads in the same order, and the same fetch counts (which
+    /// skip the addressing); dead lanes zero.
     #[test]
     fn lines_match_their_probes_summed_one_at_a_time() {
         let mut bits = xorshift32(0x3c6e_f372);
@@ -438,6 +442,14 @@ mod tests {
                         worst = worst.max((*g - w).abs().max_element());
                     }
                     assert_eq!(one, two, "{w}x{h} {wrap:?} {i}");
+                    // The fetch counts (which skip the addressing) agree too.
+                    let (mut one, mut two) = (FetchCounters::default(), FetchCounters::default());
+                    taps.sample_line(&smp, (s, t, mask), dir, &line, &mut two);
+                    for &d in &d {
+                        taps.sample_quad4(&smp, s + d * dir.x, t + d * dir.y, mask, &mut one);
+                    }
+                    assert_eq!(one, two, "{w}x{h} {wrap:?} {i}");
+                    assert!(two.texel_fetches > 0 || mask == 0);
                 }
             }
         }
