@@ -10,6 +10,13 @@
 //! added, and the sum accumulated: in `i32` for box weights, else in `f64` as
 //! `S + w_j · P`. The final division and level blend are those of the portable path,
 //! element for element, so results are bit-identical (tested in `line`).
+//!
+//! Compiled only when the build enables AVX2 and FMA (the `cfg` on this module in
+//! `line.rs`), which is what makes calling the intrinsics sound. The per-pass helpers
+//! are plain `#[inline(always)]` functions rather than `#[target_feature]` ones, which
+//! the compiler called, passing their results through memory (callgrind on `tu_time`,
+//! instructions per anisotropic quad: 1744 so, 1654 inlined, 1476 once the pass also
+//! stopped returning its taps as an array).
 #![allow(unsafe_code)]
 
 use core::arch::x86_64::*;
@@ -29,8 +36,9 @@ struct Axis8 {
 }
 
 /// The line of [`unorm8_line`](super::unorm8_line) on `levels` (one, or two blended by
-/// `hw`), `st` = `255 · 2^2b · total`; all lanes returned (the caller zeroes the dead
-/// ones). `None` when a coordinate leaves the exact range of the integer addressing.
+/// `hw`) from the lanes' `st = (s, t)`, `scale_total` = `255 · 2^2b · total`; all lanes
+/// returned (the caller zeroes the dead ones). `None` when a coordinate leaves the exact
+/// range of the integer addressing.
 #[inline(never)]
 pub(crate) fn line<const L: usize>(
     levels: [&FastLevel<'_>; L],
@@ -149,7 +157,7 @@ fn finish<const L: usize>(sums: [[__m256d; 4]; L], st: f64, hw: f32) -> [Vec4; 4
 /// (`p02`: lanes 0 | 2, `p13`: lanes 1 | 3).
 #[inline(always)]
 fn lanes_f64(p02: __m256i, p13: __m256i) -> [__m256d; 4] {
-    // SAFETY: see the module docs: the build enables AVX2 and FMA.
+    // SAFETY: the build enables AVX2 and FMA (see the module docs).
     unsafe {
         [
             _mm256_cvtepi32_pd(_mm256_castsi256_si128(p02)),
@@ -165,7 +173,7 @@ fn lanes_f64(p02: __m256i, p13: __m256i) -> [__m256d; 4] {
 /// `f32` steps).
 #[inline(always)]
 fn probe_pair((s, t): (Vec4, Vec4), dir: Vec2, (da, db): (f32, f32)) -> (__m256, __m256) {
-    // SAFETY: see the module docs: the build enables AVX2 and FMA.
+    // SAFETY: the build enables AVX2 and FMA (see the module docs).
     unsafe {
         let (s, t) = (__m128::from(s), __m128::from(t));
         let offset = |k: f32| _mm256_set_m128(_mm_set1_ps(db * k), _mm_set1_ps(da * k));
@@ -180,7 +188,7 @@ fn probe_pair((s, t): (Vec4, Vec4), dir: Vec2, (da, db): (f32, f32)) -> (__m256,
 /// and per lane whether it lies within the exact range (`|floor| < bound`; NaN not).
 #[inline(always)]
 fn floor8(fs: &FastSampler, a: &FastAxis, st: __m256) -> (__m256, __m256) {
-    // SAFETY: see the module docs: the build enables AVX2 and FMA.
+    // SAFETY: the build enables AVX2 and FMA (see the module docs).
     unsafe {
         let x = _mm256_mul_ps(
             _mm256_mul_ps(st, _mm256_set1_ps(a.size)),
@@ -201,7 +209,7 @@ fn floor8(fs: &FastSampler, a: &FastAxis, st: __m256) -> (__m256, __m256) {
 /// says the axis repeats (`and = hi = size - 1`, a power of two: the same value).
 #[inline(always)]
 fn steps8<const REPEAT: bool>(fs: &FastSampler, a: &FastAxis, f: __m256) -> Axis8 {
-    // SAFETY: see the module docs: the build enables AVX2 and FMA.
+    // SAFETY: the build enables AVX2 and FMA (see the module docs).
     unsafe {
         let fixed = _mm256_sub_epi32(_mm256_cvtps_epi32(f), _mm256_set1_epi32(1 << fs.bits));
         let i0 = _mm256_sra_epi32(fixed, _mm_cvtsi32_si128(fs.bits as i32 + 1));
@@ -230,7 +238,7 @@ fn steps8<const REPEAT: bool>(fs: &FastSampler, a: &FastAxis, f: __m256) -> Axis
 /// level by construction; the clamp is what makes the gathers' safety local).
 #[inline(always)]
 fn index8(x: __m256i, y: __m256i, w: __m256i, n_last: __m256i) -> __m256i {
-    // SAFETY: see the module docs: the build enables AVX2 and FMA.
+    // SAFETY: the build enables AVX2 and FMA (see the module docs).
     unsafe { _mm256_min_epu32(_mm256_add_epi32(_mm256_mullo_epi32(y, w), x), n_last) }
 }
 
@@ -250,7 +258,7 @@ fn gather8(texels: &[u8], idx: __m256i) -> __m256i {
 /// four lanes' `R` (lanes 0 | 2, 1 | 3, channels in order), then the high four's.
 #[inline(always)]
 fn tap8(lvl: &FastLevel<'_>, fs: &FastSampler, x: Axis8, y: Axis8) -> [__m256i; 4] {
-    // SAFETY: see the module docs: the build enables AVX2 and FMA.
+    // SAFETY: the build enables AVX2 and FMA (see the module docs).
     unsafe {
         let texels = lvl.texels;
         debug_assert_eq!(lvl.last, (texels.len() / 4) as i32 - 1);
@@ -315,7 +323,7 @@ fn blend_half<const H: i32>(
     beta: __m256i,
     bits: u32,
 ) -> [__m256i; 2] {
-    // SAFETY: see the module docs: the build enables AVX2 and FMA.
+    // SAFETY: the build enables AVX2 and FMA (see the module docs).
     unsafe {
         // Per lane [t0 rgba, t1 rgba] -> [t0r, t1r, t0g, t1g, t0b, t1b, t0a, t1a].
         let pairs = _mm256_setr_epi8(
