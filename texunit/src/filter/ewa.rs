@@ -650,7 +650,8 @@ fn ewa_lane_repeat8<const COLS: bool, C: Counters>(
 /// ([`avx2::Level8::quad`]), the level's RGBA8 `Repeat` scan `sc` prepared for it as
 /// `l8`; `(s, t, mask)` the quad, `(w, h)` the level's size. The counters see each
 /// lane's texels in the portable loop's order (its chords, from the same chord ends),
-/// lane by lane, when the counters record texels ([`Counters::TEXELS`]).
+/// lane by lane, when the counters record texels ([`Counters::TEXELS`]); counters that
+/// read no addresses ([`Counters::ADDRESSES`]) get each lane's count in one call.
 #[cfg(all(
     target_arch = "x86_64",
     target_feature = "avx2",
@@ -698,7 +699,11 @@ fn ewa_quad_repeat8<const COLS: bool, C: Counters>(
             return Vec4::ZERO;
         }
         let p = &px[i];
-        if C::TEXELS {
+        let (acc, total, n) = sums[i];
+        if C::TEXELS && !C::ADDRESSES {
+            // The same chords' texel count, without their addresses.
+            c.texels(li, u64::from(n));
+        } else if C::TEXELS {
             for_each_span(sc.form, &sc.chords, p.frac, sc.bbox, |sp| {
                 let line = repeat_rel(across, p.base.1, sp.line);
                 for k in 0..sp.n as i32 {
@@ -708,7 +713,6 @@ fn ewa_quad_repeat8<const COLS: bool, C: Counters>(
                 }
             });
         }
-        let (acc, total, n) = sums[i];
         // The bilinear unit takes four texels per operation.
         c.taps(u64::from(n).div_ceil(4));
         if total > 0.0 {
@@ -1128,10 +1132,11 @@ mod tests {
     /// The AVX2 quad loop takes each lane on its own: against the whole quad, a
     /// masked-off or non-finite lane comes back zero and leaves the others
     /// bit-identical. And the counters see the portable loop's texels, taps and order
-    /// (scanning in the same direction), lane by lane.
+    /// (scanning in the same direction), lane by lane; the fetch counts are the
+    /// portable loop's too.
     #[test]
     fn simd_quad_lanes_are_independent_and_counted_in_order() {
-        use crate::counters::{Log, NoCounters};
+        use crate::counters::{FetchCounters, Log, NoCounters};
         let (mut k, mut zeroed) = (0u32, 0u32);
         repeat8_cases(|tex, smp, s, t, j| {
             k += 1;
@@ -1144,6 +1149,12 @@ mod tests {
             let full = sample4_with::<true, _>(&bs, s, t, &fp, 0b1111, &mut simd);
             let _ = sample4_with::<false, _>(&bs, s, t, &fp, 0b1111, &mut port);
             assert_eq!(simd.0, port.0, "case {k}");
+            // The fetch counts, which the AVX2 loop adds per lane without addresses.
+            let (mut simd, mut port) = (FetchCounters::default(), FetchCounters::default());
+            let _ = sample4_with::<true, _>(&bs, s, t, &fp, 0b1111, &mut simd);
+            let _ = sample4_with::<false, _>(&bs, s, t, &fp, 0b1111, &mut port);
+            assert_eq!(simd, port, "case {k}");
+            assert!(simd.texel_fetches > 0, "case {k}");
             let mask = (k / 4 % 15 + 1) as u8;
             let bad = (k / 60 % 4) as usize;
             let mut s2 = s.to_array();
