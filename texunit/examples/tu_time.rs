@@ -3,7 +3,10 @@
 //! closed form, no rasterizer) sampled with one filter, one thread, no counters.
 //!
 //! `cargo run --release -p texunit --example tu_time [filters] [runs]` (texture size
-//! 1024, or `TU_SIZE`; quads in pairs where the kernel overlaps them, as the renderer
+//! 1024, or `TU_SIZE`; texture coordinates centred on 0, or shifted by `TU_OFFSET`
+//! repeats as the peer `plane` scene's are (about 100: `|u · size|` beyond the 32,768
+//! texels where `f32` fixed-point arithmetic stops being exact); quads in pairs where
+//! the kernel overlaps them, as the renderer
 //! issues them (`BoundSampler::sample_quad_pair`), or one at a time with
 //! `TU_SINGLE=1`), e.g.
 //! `... tu_time trilinear,aniso,feline 9`. Prints, per filter, the median and minimum
@@ -37,12 +40,13 @@ const FOCAL: f32 = 1000.0;
 const HEIGHT: f32 = 1.0;
 const REPEAT: f32 = 2.0;
 
-/// The quads of the ground, with their four lanes' texture coordinates.
-fn quads() -> Vec<QuadCoords> {
+/// The quads of the ground, with their four lanes' texture coordinates (shifted by
+/// `offset` repeats).
+fn quads(offset: f32) -> Vec<QuadCoords> {
     let uv = |x: f32, y: f32| {
         let z = HEIGHT * FOCAL / (y - HORIZON);
         let wx = (x - W as f32 / 2.0) * z / FOCAL;
-        (wx * REPEAT / 8.0, z * REPEAT / 8.0)
+        (wx * REPEAT / 8.0 + offset, z * REPEAT / 8.0 + offset)
     };
     let mut out = Vec::new();
     for qy in (((HORIZON as u32) + 2)..H).step_by(2) {
@@ -170,9 +174,13 @@ fn main() {
         [v, v, ((x ^ y) & 0xff) as u8, 255]
     })
     .expect("a valid size");
-    let quads = quads();
+    let offset: f32 = std::env::var("TU_OFFSET")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0.0);
+    let quads = quads(offset);
     println!(
-        "{} quads, {size}x{size} RGBA8 texture, 1 thread, {runs} runs, {}",
+        "{} quads, {size}x{size} RGBA8 texture, coordinates offset by {offset}, 1 thread, {runs} runs, {}",
         quads.len(),
         if single() {
             "one quad per call"
