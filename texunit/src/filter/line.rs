@@ -96,7 +96,7 @@ pub(crate) fn unorm8_line<C: Counters>(
         None => count(c, [lo], p, sampler, (s, t, mask), dir, probes.d),
         Some((h, _)) => count(c, [lo, h], p, sampler, (s, t, mask), dir, probes.d),
     }
-    let st = f64::from(UNORM8_SCALE) * f64::from(1u32 << (2 * p.bits)) * probes.total;
+    let st = scale_total(p, probes.total);
     #[cfg(all(
         target_arch = "x86_64",
         target_feature = "avx2",
@@ -127,7 +127,13 @@ pub(crate) fn unorm8_line<C: Counters>(
     ))
 }
 
-/// [`unorm8_line`] without the AVX2 loop (`st` = `255 · 2^2b · total`): the reference
+/// `255 · 2^2b · total`: what the sums `S` are divided by (module docs).
+#[inline(always)]
+fn scale_total(p: &TapParams, total: f64) -> f64 {
+    f64::from(UNORM8_SCALE) * f64::from(1u32 << (2 * p.bits)) * total
+}
+
+/// [`unorm8_line`] without the AVX2 loop (`st` = [`scale_total`]): the reference
 /// the AVX2 loop is tested against, and the path for what it does not cover (wraps
 /// other than `Repeat` on a power of two and `ClampToEdge`, coordinates outside its
 /// range). Not counted. Needs UNORM8 levels.
@@ -162,9 +168,10 @@ fn sums(
     dir: Vec2,
     probes: &Probes<'_>,
 ) -> [DVec4; 4] {
+    let texels = v.unorm().expect("a UNORM8 level");
     let d = probes.d;
     let n = d.len();
-    let tap = |k: usize| blend(v, p, sampler, s + d[k] * dir.x, t + d[k] * dir.y);
+    let tap = |k: usize| blend((v, texels), p, sampler, s + d[k] * dir.x, t + d[k] * dir.y);
     let mut acc = [DVec4::ZERO; 4];
     for j in 0..n / 2 {
         let (a, b) = (tap(j), tap(n - 1 - j));
@@ -185,11 +192,17 @@ fn sums(
     acc
 }
 
-/// The exact bilinear integers `R` of four lanes at `(s, t)` on UNORM8 level `v`,
-/// `[lane][channel]` (dead lanes too: their wrapped indices are in range).
+/// The exact bilinear integers `R` of four lanes at `(s, t)` on UNORM8 level `v` (its
+/// bytes `texels`), `[lane][channel]` (dead lanes too: their wrapped indices are in
+/// range).
 #[inline]
-fn blend(v: &LevelView<'_>, p: &TapParams, sampler: &Sampler, s: Vec4, t: Vec4) -> [[u32; 4]; 4] {
-    let texels = v.unorm().expect("a UNORM8 level");
+fn blend(
+    (v, texels): (&LevelView<'_>, &[u8]),
+    p: &TapParams,
+    sampler: &Sampler,
+    s: Vec4,
+    t: Vec4,
+) -> [[u32; 4]; 4] {
     let (ax, ay) = (v.ax(), v.ay());
     let (x0, x1, a) = taps4(ax, sampler.wrap_s, s, p.bits);
     let (y0, y1, b) = taps4(ay, sampler.wrap_t, t, p.bits);
@@ -257,14 +270,31 @@ mod tests {
     use crate::test_rng::xorshift32;
     use crate::texture::Texture;
 
+    /// A random line's probes, owned: see [`random_probes`].
+    struct ProbeSet {
+        d: Vec<f32>,
+        w: Option<Vec<f64>>,
+        total: f64,
+    }
+
+    impl ProbeSet {
+        fn probes(&self) -> Probes<'_> {
+            Probes {
+                d: &self.d,
+                w: self.w.as_deref(),
+                total: self.total,
+            }
+        }
+    }
+
     /// `n` probe distances within `±spread / 2` and symmetric weights (`None`: box), with
     /// their total in probe order.
-    fn probes(
+    fn random_probes(
         next: &mut impl FnMut() -> f32,
         n: usize,
         spread: f32,
         gaussian: bool,
-    ) -> (Vec<f32>, Option<Vec<f64>>, f64) {
+    ) -> ProbeSet {
         let d: Vec<f32> = (0..n).map(|_| (next() - 0.5) * spread).collect();
         let w = gaussian.then(|| {
             let mut w: Vec<f64> = (0..n).map(|_| f64::from(next()) + 0.1).collect();
@@ -274,7 +304,7 @@ mod tests {
             w
         });
         let total = w.as_ref().map_or(n as f64, |w| w.iter().sum());
-        (d, w, total)
+        ProbeSet { d, w, total }
     }
 
     /// Four lanes' coordinates within `±scale / 2`, at a scale of 2, 40, 3e4, 1e5 or 3e6
@@ -328,15 +358,11 @@ mod tests {
                         }
                         let levels = (lo, (i % 3 != 0).then_some((hi, next())));
                         let n = i % 64 + 1;
-                        let (d, wts, total) = probes(&mut next, n, 0.5, i % 2 == 0);
-                        let line = Probes {
-                            d: &d,
-                            w: wts.as_deref(),
-                            total,
-                        };
+                        let set = random_probes(&mut next, n, 0.5, i % 2 == 0);
+                        let line = set.probes();
                         let (s, t) = lanes(&mut next);
                         let dir = Vec2::new(next() - 0.5, next() - 0.5);
-                        let st = f64::from(UNORM8_SCALE) * f64::from(1u32 << (2 * p.bits)) * total;
+                        let st = scale_total(p, set.total);
                         let want = portable_line(p, levels, &smp, (s, t, 0b1111), dir, &line, st);
                         let (Some(fs), Some(fl), Some(fh)) = (p.fast(), lo.fast(), hi.fast())
                         else {
@@ -355,7 +381,8 @@ mod tests {
                         assert_eq!(
                             bits(got),
                             bits(want),
-                            "{w}x{h} {wrap:?} {i} {s} {t} {dir} {d:?}"
+                            "{w}x{h} {wrap:?} {i} {s} {t} {dir} {:?}",
+                            set.d
                         );
                         simd += 1;
                     }
@@ -381,12 +408,8 @@ mod tests {
             for i in 0..24 {
                 let n = i % 12 + 1;
                 let taps = LevelTaps::new(&bs, levels_for(&bs, next() * 4.0));
-                let (d, w, total) = probes(&mut next, n, 0.4, i % 2 == 1);
-                let line = Probes {
-                    d: &d,
-                    w: w.as_deref(),
-                    total,
-                };
+                let set = random_probes(&mut next, n, 0.4, i % 2 == 1);
+                let line = set.probes();
                 let (s, t) = lanes(&mut next);
                 let dir = Vec2::new(next() - 0.5, next() - 0.5);
                 let got = taps.sample_line(&smp, (s, t, 0b1111), dir, &line, &mut Log::default());
@@ -412,12 +435,8 @@ mod tests {
                 for i in 0..500 {
                     let taps = LevelTaps::new(&bs, levels_for(&bs, next() * 7.0 - 0.5));
                     let n = i % 16 + 1;
-                    let (d, wts, total) = probes(&mut next, n, 0.3, i % 2 == 0);
-                    let line = Probes {
-                        d: &d,
-                        w: wts.as_deref(),
-                        total,
-                    };
+                    let set = random_probes(&mut next, n, 0.3, i % 2 == 0);
+                    let line = set.probes();
                     let (s, t) = (
                         Vec4::from_array(core::array::from_fn(|_| next() * 3.0 - 1.0)),
                         Vec4::from_array(core::array::from_fn(|_| next() * 3.0 - 1.0)),
@@ -426,15 +445,7 @@ mod tests {
                     let mask = (i % 15 + 1) as u8;
                     let (mut one, mut two) = (Log::default(), Log::default());
                     let got = taps.sample_line(&smp, (s, t, mask), dir, &line, &mut two);
-                    let mut acc = [DVec4::ZERO; 4];
-                    for (k, &d) in d.iter().enumerate() {
-                        let r =
-                            taps.sample_quad4(&smp, s + d * dir.x, t + d * dir.y, mask, &mut one);
-                        for (a, r) in acc.iter_mut().zip(r.lane) {
-                            *a += r.as_dvec4() * line.weight(k);
-                        }
-                    }
-                    let want = for_live_lanes(mask, |i| (acc[i] / total).as_vec4());
+                    let want = taps.probes_one_at_a_time(&smp, (s, t, mask), dir, &line, &mut one);
                     for (lane, (g, w)) in got.iter().zip(want).enumerate() {
                         if mask >> lane & 1 == 0 {
                             assert_eq!(*g, Vec4::ZERO);
@@ -445,11 +456,10 @@ mod tests {
                     // The fetch counts (which skip the addressing) agree too.
                     let (mut one, mut two) = (FetchCounters::default(), FetchCounters::default());
                     taps.sample_line(&smp, (s, t, mask), dir, &line, &mut two);
-                    for &d in &d {
-                        taps.sample_quad4(&smp, s + d * dir.x, t + d * dir.y, mask, &mut one);
-                    }
+                    taps.probes_one_at_a_time(&smp, (s, t, mask), dir, &line, &mut one);
                     assert_eq!(one, two, "{w}x{h} {wrap:?} {i}");
-                    assert!(two.texel_fetches > 0 || mask == 0);
+                    // Every mask has a live lane.
+                    assert!(two.texel_fetches > 0);
                 }
             }
         }

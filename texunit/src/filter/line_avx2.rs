@@ -24,7 +24,9 @@ use core::arch::x86_64::*;
 use glam::{Vec2, Vec4};
 
 use super::Probes;
-use crate::filter::texel4::{gather_pairs, interleave, FastAxis, FastLevel, FastSampler};
+use crate::filter::texel4::{
+    gather_pairs, interleave, row_sums, row_weights, FastAxis, FastLevel, FastSampler,
+};
 
 /// One axis of eight lanes: the wrapped `i0`, `i0 + 1` and the integer weight `α` of
 /// `i0 + 1`.
@@ -296,12 +298,7 @@ fn tap8(lvl: &FastLevel<'_>, fs: &FastSampler, x: Axis8, y: Axis8) -> [__m256i; 
             };
             (row(y.lo), row(y.hi))
         };
-        // Per lane the 16-bit pair (2^bits - α, α).
-        let one = _mm256_set1_epi32(1 << fs.bits);
-        let wa = _mm256_or_si256(
-            _mm256_sub_epi32(one, x.alpha),
-            _mm256_slli_epi32::<16>(x.alpha),
-        );
+        let wa = row_weights(x.alpha, fs.bits);
         let [a02, a13] = blend_half::<0>((r0[0], r1[0]), wa, y.alpha, fs.bits);
         let [b02, b13] = blend_half::<4>((r0[1], r1[1]), wa, y.alpha, fs.bits);
         [a02, a13, b02, b13]
@@ -313,7 +310,7 @@ fn tap8(lvl: &FastLevel<'_>, fs: &FastSampler, x: Axis8, y: Axis8) -> [__m256i; 
 /// `wa` and column weights `beta` of all eight lanes: `[R of lanes H | H+2, R of lanes
 /// H+1 | H+3]`, channels in order.
 ///
-/// The row sums `t0 (2^b - α) + t1 α` come from `vpmaddwd` (bytes times weights at most
+/// The row sums `t0 (2^b - α) + t1 α` come from [`row_sums`] (`vpmaddwd`, bytes times weights at most
 /// `2^b <= 256`), the column `s0 (2^b - β) + s1 β = s0 · 2^b + (s1 - s0) β` in `i32`:
 /// integers at most `255 · 2^16`, exact.
 #[inline(always)]
@@ -325,43 +322,18 @@ fn blend_half<const H: i32>(
 ) -> [__m256i; 2] {
     // SAFETY: the build enables AVX2 and FMA (see the module docs).
     unsafe {
-        // Per lane [t0 rgba, t1 rgba] -> [t0r, t1r, t0g, t1g, t0b, t1b, t0a, t1a].
-        let pairs = _mm256_setr_epi8(
-            0, 4, 1, 5, 2, 6, 3, 7, 8, 12, 9, 13, 10, 14, 11, 15, 0, 4, 1, 5, 2, 6, 3, 7, 8, 12, 9,
-            13, 10, 14, 11, 15,
-        );
-        let z = _mm256_setzero_si256();
-        let (p0, p1) = (
-            _mm256_shuffle_epi8(r0, pairs),
-            _mm256_shuffle_epi8(r1, pairs),
-        );
-        // Widened to 16 bits: lanes [H | H+2] from the low 8 bytes of each half, [H+1 | H+3]
-        // from the high ones.
-        let (r0_02, r0_13) = (_mm256_unpacklo_epi8(p0, z), _mm256_unpackhi_epi8(p0, z));
-        let (r1_02, r1_13) = (_mm256_unpacklo_epi8(p1, z), _mm256_unpackhi_epi8(p1, z));
-        let (i02, i13) = (
-            _mm256_setr_epi32(H, H, H, H, H + 2, H + 2, H + 2, H + 2),
-            _mm256_setr_epi32(H + 1, H + 1, H + 1, H + 1, H + 3, H + 3, H + 3, H + 3),
-        );
-        let (wa02, wa13) = (
-            _mm256_permutevar8x32_epi32(wa, i02),
-            _mm256_permutevar8x32_epi32(wa, i13),
-        );
+        let ([s0_02, s1_02], [s0_13, s1_13], (i02, i13)) = row_sums::<H>((r0, r1), wa);
         let (b02, b13) = (
             _mm256_permutevar8x32_epi32(beta, i02),
             _mm256_permutevar8x32_epi32(beta, i13),
         );
         let shift = _mm_cvtsi32_si128(bits as i32);
-        let column = |r0: __m256i, r1: __m256i, wa: __m256i, b: __m256i| {
-            let (s0, s1) = (_mm256_madd_epi16(r0, wa), _mm256_madd_epi16(r1, wa));
+        let column = |s0: __m256i, s1: __m256i, b: __m256i| {
             _mm256_add_epi32(
                 _mm256_sll_epi32(s0, shift),
                 _mm256_mullo_epi32(_mm256_sub_epi32(s1, s0), b),
             )
         };
-        [
-            column(r0_02, r1_02, wa02, b02),
-            column(r0_13, r1_13, wa13, b13),
-        ]
+        [column(s0_02, s1_02, b02), column(s0_13, s1_13, b13)]
     }
 }

@@ -86,10 +86,11 @@ impl<'b, 'a> LevelTaps<'b, 'a> {
         self.sample_quad4_inlined(sampler, s, t, mask, c)
     }
 
-    /// [`LevelTaps::sample_quad4`] inlined into its caller: the probe loops, where the
-    /// taps' constants are hoisted out of the loop (measured with callgrind on
-    /// `tu_time`'s passes: 9-10 % fewer instructions for aniso and Feline; the isotropic
-    /// lookup took 5 % more inlined, so it keeps the call).
+    /// [`LevelTaps::sample_quad4`] inlined into its caller: the probe loop of the
+    /// formats the integer line does not take, where the taps' constants are hoisted out
+    /// of the loop (measured with callgrind on `tu_time`'s passes when the UNORM8 lines
+    /// took it too: 9-10 % fewer instructions for aniso and Feline), and the isotropic
+    /// quad pair; a single isotropic lookup took 5 % more inlined, so it keeps the call.
     #[inline(always)]
     fn sample_quad4_inlined<C: Counters>(
         &self,
@@ -142,19 +143,34 @@ impl<'b, 'a> LevelTaps<'b, 'a> {
         }
         // acc[i] holds lane i's colour.
         let mut acc = [DVec4::ZERO; 4];
-        let mut add = |r: Quad4, w: f64| {
+        for (k, &d) in probes.d.iter().enumerate() {
+            let r = self.sample_quad4_inlined(sampler, s + d * dir.x, t + d * dir.y, mask, c);
+            let w = probes.weight(k);
             for (a, r) in acc.iter_mut().zip(r.lane) {
                 *a += r.as_dvec4() * w;
             }
-        };
-        // Probe `d`'s lanes.
-        let lanes = |d: f32| (s + d * dir.x, t + d * dir.y, mask);
+        }
+        for_live_lanes(mask, |i| (acc[i] / probes.total).as_vec4())
+    }
+
+    /// The probes of `probes` one at a time with [`LevelTaps::sample_quad4`], their
+    /// colours summed in `f64` in probe order and divided by the total: the reference the
+    /// tests hold `sample_line` to.
+    #[cfg(test)]
+    pub(crate) fn probes_one_at_a_time<C: Counters>(
+        &self,
+        sampler: &Sampler,
+        (s, t, mask): (Vec4, Vec4, u8),
+        dir: Vec2,
+        probes: &Probes<'_>,
+        c: &mut C,
+    ) -> [Vec4; 4] {
+        let mut acc = [DVec4::ZERO; 4];
         for (k, &d) in probes.d.iter().enumerate() {
-            let (s, t, mask) = lanes(d);
-            add(
-                self.sample_quad4_inlined(sampler, s, t, mask, c),
-                probes.weight(k),
-            );
+            let r = self.sample_quad4(sampler, s + d * dir.x, t + d * dir.y, mask, c);
+            for (a, r) in acc.iter_mut().zip(r.lane) {
+                *a += r.as_dvec4() * probes.weight(k);
+            }
         }
         for_live_lanes(mask, |i| (acc[i] / probes.total).as_vec4())
     }
@@ -312,15 +328,8 @@ mod tests {
                     let mask = (i % 15 + 1) as u8;
                     let (mut one, mut two) = (Log::default(), Log::default());
                     let got = taps.sample_line(&smp, (s, t, mask), dir, &probes, &mut two);
-                    let mut acc = [DVec4::ZERO; 4];
-                    for (&d, &w) in d.iter().zip(&w) {
-                        let r =
-                            taps.sample_quad4(&smp, s + d * dir.x, t + d * dir.y, mask, &mut one);
-                        for (a, r) in acc.iter_mut().zip(r.lane) {
-                            *a += r.as_dvec4() * w;
-                        }
-                    }
-                    let want = for_live_lanes(mask, |i| (acc[i] / total).as_vec4());
+                    let want =
+                        taps.probes_one_at_a_time(&smp, (s, t, mask), dir, &probes, &mut one);
                     let bits = |v: [Vec4; 4]| v.map(|c| c.to_array().map(f32::to_bits));
                     assert_eq!(bits(got), bits(want), "{w:?} {wrap:?} {lambda} {n}");
                     assert_eq!(one, two, "{w:?} {wrap:?} {lambda} {n}");

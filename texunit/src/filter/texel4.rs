@@ -31,7 +31,9 @@ mod avx2;
     target_feature = "avx2",
     target_feature = "fma"
 ))]
-pub(crate) use avx2::{gather_pairs, interleave, FastAxis, FastLevel, FastSampler};
+pub(crate) use avx2::{
+    gather_pairs, interleave, row_sums, row_weights, FastAxis, FastLevel, FastSampler,
+};
 
 /// Whether the level-0 kernels' byte fast path applies: UNORM8 data and wrap modes
 /// that never read the border.
@@ -402,8 +404,9 @@ pub(crate) fn linear4_quad<C: Counters>(
 }
 
 /// [`linear4_portable`] as a call: the paths the AVX2 taps do not take (other formats,
-/// border wraps, coordinates out of their range) stay out of the probe loops, which
-/// inline the AVX2 taps (the loops were 28 KB of code each with it inlined).
+/// border wraps, coordinates out of their range) stay out of the loops that inline the
+/// AVX2 taps (the anisotropic probe loops, when they took these taps, were 28 KB of code
+/// each with it inlined).
 #[inline(never)]
 fn linear4_outlined<C: Counters>(
     v: &LevelView<'_>,

@@ -327,43 +327,8 @@ fn blend_rows(
     (a, b): (__m128i, __m128i),
     fs: &FastSampler,
 ) -> [Vec4; 4] {
-    // Per lane [t0 rgba, t1 rgba] -> [t0r, t1r, t0g, t1g, t0b, t1b, t0a, t1a].
-    let pairs = _mm256_setr_epi8(
-        0, 4, 1, 5, 2, 6, 3, 7, 8, 12, 9, 13, 10, 14, 11, 15, 0, 4, 1, 5, 2, 6, 3, 7, 8, 12, 9, 13,
-        10, 14, 11, 15,
-    );
-    let z = _mm256_setzero_si256();
-    let (p0, p1) = (
-        _mm256_shuffle_epi8(r0, pairs),
-        _mm256_shuffle_epi8(r1, pairs),
-    );
-    // Widened to 16 bits: lanes [0 | 2] from the low 8 bytes of each half, [1 | 3] from
-    // the high ones.
-    let (r0_02, r0_13) = (_mm256_unpacklo_epi8(p0, z), _mm256_unpackhi_epi8(p0, z));
-    let (r1_02, r1_13) = (_mm256_unpacklo_epi8(p1, z), _mm256_unpackhi_epi8(p1, z));
-    let one = 1i32 << fs.bits;
-    // Per lane the 16-bit pair (2^bits - a, a), broadcast to the lane's four channels.
-    let wa = _mm_or_si128(
-        _mm_sub_epi32(_mm_set1_epi32(one), a),
-        _mm_slli_epi32::<16>(a),
-    );
-    let wa = _mm256_castsi128_si256(wa);
-    let (i02, i13) = (
-        _mm256_setr_epi32(0, 0, 0, 0, 2, 2, 2, 2),
-        _mm256_setr_epi32(1, 1, 1, 1, 3, 3, 3, 3),
-    );
-    let (wa02, wa13) = (
-        _mm256_permutevar8x32_epi32(wa, i02),
-        _mm256_permutevar8x32_epi32(wa, i13),
-    );
-    let (s0_02, s0_13) = (
-        _mm256_madd_epi16(r0_02, wa02),
-        _mm256_madd_epi16(r0_13, wa13),
-    );
-    let (s1_02, s1_13) = (
-        _mm256_madd_epi16(r1_02, wa02),
-        _mm256_madd_epi16(r1_13, wa13),
-    );
+    let wa = row_weights(_mm256_castsi128_si256(a), fs.bits);
+    let ([s0_02, s1_02], [s0_13, s1_13], (i02, i13)) = row_sums::<0>((r0, r1), wa);
     let b1 = _mm256_castps128_ps256(_mm_cvtepi32_ps(b));
     let b0 = _mm256_sub_ps(_mm256_set1_ps(fs.one), b1);
     let col = |s0: __m256i, s1: __m256i, idx: __m256i| {
@@ -385,6 +350,74 @@ fn blend_rows(
         Vec4::from(_mm256_extractf128_ps::<1>(o02)),
         Vec4::from(_mm256_extractf128_ps::<1>(o13)),
     ]
+}
+
+/// Per lane the 16-bit pair `(2^bits - α, α)` of the row weights, from the integer
+/// weights `α` (one per 32-bit lane): what [`row_sums`] multiplies the texel pairs by.
+#[inline(always)]
+pub(crate) fn row_weights(alpha: __m256i, bits: u32) -> __m256i {
+    // SAFETY: this module is compiled only when the build enables AVX2 and FMA.
+    unsafe {
+        _mm256_or_si256(
+            _mm256_sub_epi32(_mm256_set1_epi32(1 << bits), alpha),
+            _mm256_slli_epi32::<16>(alpha),
+        )
+    }
+}
+
+/// The row sums `t0 (2^bits - α) + t1 α` per channel (integers below `2^16`, from
+/// `vpmaddwd` on the bytes) of the four lanes `H..H + 4`: `rows.0`, `rows.1` hold per
+/// lane the texels `(x0, x1)` of rows `y0`, `y1` (8 bytes per lane, lanes `H, H+1 |
+/// H+2, H+3`), `wa` the [`row_weights`] of all the lanes (lane `k` in element `k`).
+/// Returns `[s0, s1]` of lanes `H | H+2`, `[s0, s1]` of lanes `H+1 | H+3` (channels in
+/// order), and the two permutations that spread a per-lane value over those layouts,
+/// for the column weights.
+///
+/// Shared by the isotropic taps ([`blend_rows`]) and the probe lines (`line_avx2`);
+/// always inlined (a plain function: its intrinsics are sound to call because this
+/// module is compiled only with AVX2 and FMA), so its results stay in registers.
+#[allow(clippy::type_complexity)]
+#[inline(always)]
+pub(crate) fn row_sums<const H: i32>(
+    (r0, r1): (__m256i, __m256i),
+    wa: __m256i,
+) -> ([__m256i; 2], [__m256i; 2], (__m256i, __m256i)) {
+    // SAFETY: this module is compiled only when the build enables AVX2 and FMA.
+    unsafe {
+        // Per lane [t0 rgba, t1 rgba] -> [t0r, t1r, t0g, t1g, t0b, t1b, t0a, t1a].
+        let pairs = _mm256_setr_epi8(
+            0, 4, 1, 5, 2, 6, 3, 7, 8, 12, 9, 13, 10, 14, 11, 15, 0, 4, 1, 5, 2, 6, 3, 7, 8, 12, 9,
+            13, 10, 14, 11, 15,
+        );
+        let z = _mm256_setzero_si256();
+        let (p0, p1) = (
+            _mm256_shuffle_epi8(r0, pairs),
+            _mm256_shuffle_epi8(r1, pairs),
+        );
+        // Widened to 16 bits: lanes [H | H+2] from the low 8 bytes of each half,
+        // [H+1 | H+3] from the high ones.
+        let (r0_02, r0_13) = (_mm256_unpacklo_epi8(p0, z), _mm256_unpackhi_epi8(p0, z));
+        let (r1_02, r1_13) = (_mm256_unpacklo_epi8(p1, z), _mm256_unpackhi_epi8(p1, z));
+        let (i02, i13) = (
+            _mm256_setr_epi32(H, H, H, H, H + 2, H + 2, H + 2, H + 2),
+            _mm256_setr_epi32(H + 1, H + 1, H + 1, H + 1, H + 3, H + 3, H + 3, H + 3),
+        );
+        let (wa02, wa13) = (
+            _mm256_permutevar8x32_epi32(wa, i02),
+            _mm256_permutevar8x32_epi32(wa, i13),
+        );
+        (
+            [
+                _mm256_madd_epi16(r0_02, wa02),
+                _mm256_madd_epi16(r1_02, wa02),
+            ],
+            [
+                _mm256_madd_epi16(r0_13, wa13),
+                _mm256_madd_epi16(r1_13, wa13),
+            ],
+            (i02, i13),
+        )
+    }
 }
 
 /// Four packed RGBA8 texels decoded to `[0, 1]` (`byte / 255`), one per lane.
