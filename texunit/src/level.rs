@@ -2,6 +2,7 @@
 
 use core::fmt;
 use core::num::NonZeroU32;
+use std::sync::OnceLock;
 
 use glam::Vec4;
 
@@ -27,6 +28,18 @@ pub struct Level {
     axis_t: Axis,
     format: Format,
     texels: Texels,
+    columns: Columns,
+}
+
+/// The column-major copy of an 8-bit level ([`Level::columns`]), made on first use:
+/// a cache, so two levels are equal whether or not either has made it.
+#[derive(Clone, Default)]
+struct Columns(OnceLock<Box<[u8]>>);
+
+impl PartialEq for Columns {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl Level {
@@ -50,6 +63,7 @@ impl Level {
             axis_t: Axis::new(height),
             format,
             texels,
+            columns: Columns::default(),
         }
     }
 
@@ -118,6 +132,27 @@ impl Level {
         }
     }
 
+    /// The texels of an 8-bit level column by column: texel `(x, y)` at bytes
+    /// `4 (x · height + y) ..+ 4`, so that a scan down a column reads consecutive
+    /// bytes (EWA's chord loop, when the footprint is taller than wide). Made on the
+    /// first call, once, thread-safely, and kept with the level (as much memory again
+    /// as its texels); `None` for `Rgba32Float`.
+    #[must_use]
+    pub(crate) fn columns(&self) -> Option<&[u8]> {
+        let bytes = self.bytes()?;
+        Some(self.columns.0.get_or_init(|| {
+            let (w, h) = (self.width() as usize, self.height() as usize);
+            let mut out = vec![0u8; bytes.len()].into_boxed_slice();
+            for (y, row) in bytes.chunks_exact(4 * w).enumerate() {
+                for (x, texel) in row.chunks_exact(4).enumerate() {
+                    let o = 4 * (x * h + y);
+                    out[o..o + 4].copy_from_slice(texel);
+                }
+            }
+            out
+        }))
+    }
+
     pub(crate) fn texels(&self) -> &Texels {
         &self.texels
     }
@@ -169,5 +204,33 @@ impl fmt::Debug for Level {
             .field("height", &self.height())
             .field("format", &self.format)
             .finish_non_exhaustive()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::texture::Texture;
+
+    /// The column-major copy holds texel `(x, y)` at `4 (x · height + y)`, for square,
+    /// wide, tall and one-texel levels; it is made once (the same slice each call) and
+    /// not at all for float levels.
+    #[test]
+    fn columns_are_the_transpose() {
+        for (w, h) in [(1, 1), (5, 3), (3, 5), (64, 16), (16, 16)] {
+            let tex = Texture::from_fn(w, h, |x, y| [x as u8, y as u8, (x * y) as u8, 7]).unwrap();
+            let lvl = tex.level(0);
+            let bytes = lvl.bytes().unwrap();
+            let cols = lvl.columns().unwrap();
+            assert_eq!(cols.len(), bytes.len());
+            for y in 0..h as usize {
+                for x in 0..w as usize {
+                    let (r, c) = (4 * (y * w as usize + x), 4 * (x * h as usize + y));
+                    assert_eq!(cols[c..c + 4], bytes[r..r + 4], "{w}x{h} ({x}, {y})");
+                }
+            }
+            assert!(core::ptr::eq(cols, lvl.columns().unwrap()));
+        }
+        let float = Texture::from_rgba32f(2, 2, vec![0.5; 16]).unwrap();
+        assert!(float.level(0).columns().is_none());
     }
 }

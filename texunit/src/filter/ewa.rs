@@ -775,12 +775,14 @@ fn ewa_level4<const SIMD: bool, C: Counters>(
                     target_feature = "avx2",
                     target_feature = "fma"
                 ))]
-                fast: if SIMD {
-                    // Byte steps along and across a chord.
-                    let steps = if cols { (row, 4) } else { (4, row) };
-                    avx2::Level8::new(bytes, steps, along, across)
-                } else {
+                fast: if !(SIMD && along.is_pot() && across.is_pot()) {
                     None
+                } else if cols {
+                    // The scan axis contiguous: columns from the column-major copy.
+                    lvl.columns()
+                        .and_then(|b| avx2::Level8::new(b, 4 * ay.size() as usize, along, across))
+                } else {
+                    avx2::Level8::new(bytes, row, along, across)
                 },
             })
         }

@@ -15,11 +15,23 @@
 //! - The chord ends, the texel count and the forward differences of `q` are the
 //!   portable `for_each_span`'s `f32` operations in the same order (no FMA
 //!   contraction), lane by lane: the same texels and the same weights.
-//! - Per step, each lane's texel `pos + i` (wrapped by a mask: power-of-two axes) is
-//!   read with one masked gather (lanes whose chord has ended are not read), its
-//!   weight gathered from the padded table at `round(q) mod PADDED` (the index masked
-//!   to the table, so every gather is in bounds whatever `q` is) and zeroed on the
-//!   ended lanes, `q` and `dq` stepped as in the portable loop.
+//! - The level is read with its scan axis contiguous: row-major to scan rows, its
+//!   column-major copy ([`Level::columns`](crate::level::Level::columns), made once)
+//!   to scan columns, as most footprints of a receding plane need (95.5 % of the
+//!   `plane` scene's pixel-levels).
+//! - Steps go in blocks of up to eight. Where every live lane's next eight texels lie
+//!   before the end of its line (and the block has at least four steps), each lane's
+//!   eight are read with one 32-byte load and the 8 x 8 block transposed into one
+//!   vector per step; else each step reads each lane's texel `pos + i` (wrapped by a
+//!   mask: power-of-two axes) with one masked gather (lanes whose chord has ended are
+//!   not read). The texels of a step are the same either way. Measured against
+//!   gathers only (`texrast bench`, 2 threads, EWA 16): `plane` 103.9 → 99.7 ms,
+//!   `sphere` 47.4 → 44.1 ms; the weight gather below is then the loop's largest
+//!   cost.
+//! - Per step, each lane's weight is gathered from the padded table at `round(q) mod
+//!   PADDED` (the index masked to the table, so every gather is in bounds whatever
+//!   `q` is) and zeroed on the ended lanes, `q` and `dq` stepped as in the portable
+//!   loop.
 //! - `sum W (texel - r)` and `sum W` accumulate in vectors for the whole quad (texels
 //!   split into one vector per channel, no shuffles; `r` per lane, its pixel's), and
 //!   each pixel's two lanes are added once at the end.
@@ -50,40 +62,40 @@ struct Acc8 {
     r: [__m256; 4],
 }
 
-/// An RGBA8 UNORM level with `Repeat` on both axes, both a power of two, prepared for
-/// [`Level8::quad`]: texel `(p, l)` (position `p` along the scan axis, line `l` across
-/// it) at byte `(p << stride_shift) + (l << line_shift)`.
+/// An RGBA8 UNORM level with `Repeat` on both axes, both a power of two, laid out with
+/// the scan axis contiguous (the row-major texels to scan rows, the level's
+/// column-major copy to scan columns), prepared for [`Level8::quad`]: texel `(p, l)`
+/// (position `p` along the scan axis, line `l` across it) at byte `4 p + (l <<
+/// line_shift)`.
 #[derive(Clone, Copy)]
 pub(super) struct Level8<'a> {
     bytes: &'a [u8],
-    stride_shift: u32,
     line_shift: u32,
     along_mask: i32,
     across_mask: i32,
 }
 
 impl<'a> Level8<'a> {
-    /// The level of `bytes` scanned along `along` (texels `stride` bytes apart) with
-    /// lines `line_stride` bytes apart across `across`; `None` unless both axes and
-    /// both strides are powers of two and every texel lies in `bytes` with byte
-    /// offsets below `2^31`.
+    /// The level of `bytes` scanned along `along` (texels 4 bytes apart) with lines
+    /// `line_stride` bytes apart across `across`; `None` unless both axes and the line
+    /// stride are powers of two, a line holds the `along` texels, and every texel
+    /// lies in `bytes` with byte offsets below `2^31`.
     pub(super) fn new(
         bytes: &'a [u8],
-        (stride, line_stride): (usize, usize),
+        line_stride: usize,
         along: Axis,
         across: Axis,
     ) -> Option<Self> {
         let (na, nc) = (along.size() as usize, across.size() as usize);
-        let last = (na - 1) * stride + (nc - 1) * line_stride + 4;
+        let last = (na - 1) * 4 + (nc - 1) * line_stride + 4;
         (along.is_pot()
             && across.is_pot()
-            && stride.is_power_of_two()
             && line_stride.is_power_of_two()
+            && line_stride >= 4 * na
             && last <= bytes.len()
             && bytes.len() <= i32::MAX as usize)
             .then_some(Self {
                 bytes,
-                stride_shift: stride.trailing_zeros(),
                 line_shift: line_stride.trailing_zeros(),
                 along_mask: na as i32 - 1,
                 across_mask: nc as i32 - 1,
@@ -118,10 +130,15 @@ impl<'a> Level8<'a> {
             .unwrap_or(0);
         // SAFETY: the build enables AVX2 and FMA (this module's `cfg`). Memory: the
         // table gathers' indices are masked to `0..PADDED` and `table` has `PADDED`
-        // entries; the texel gathers' byte offsets are `(p << stride_shift) + (l <<
-        // line_shift)` with `p`, `l` masked to the axes' sizes, at most the last texel's
-        // offset, which `Level8::new` checked lies in `bytes` (below `2^31`, so the
-        // `i32` offsets are exact); the stores write local arrays.
+        // entries; the texel gathers' byte offsets are `4 p + (l << line_shift)` with
+        // `p`, `l` masked to the axes' sizes, at most the last texel's offset, which
+        // `Level8::new` checked lies in `bytes` with its 4 bytes (below `2^31`, so the
+        // `i32` offsets are exact). The 32-byte block loads start at such an offset
+        // with `p + 8 <= size`, so they end at the end of texel `size - 1` of line `l`
+        // at the latest, inside `bytes` as well (a line holds `size` texels, checked by
+        // `Level8::new`); a dead lane's load starts at offset 0, and `bytes` holds a
+        // line of at least eight texels when blocks are used (`blocks`). The stores
+        // write local arrays.
         unsafe {
             let spread_ps = |f: fn(&Pixel) -> f32| {
                 let v = [f(&px[0]), f(&px[1]), f(&px[2]), f(&px[3])];
@@ -146,7 +163,11 @@ impl<'a> Level8<'a> {
             let index_mask = _mm256_set1_epi32(PADDED as i32 - 1);
             let along_mask = _mm256_set1_epi32(self.along_mask);
             let across_mask = _mm256_set1_epi32(self.across_mask);
-            let stride_shift = _mm_cvtsi32_si128(self.stride_shift as i32);
+            // Blocks of eight steps load each lane's eight texels at once where its
+            // line holds them (below); a line of fewer than eight never does.
+            let blocks = self.along_mask >= 7;
+            let size_v = _mm256_set1_epi32(self.along_mask + 1);
+            let seven = _mm256_set1_epi32(7);
             let line_shift = _mm_cvtsi32_si128(self.line_shift as i32);
             let one_i = _mm256_set1_epi32(1);
             let (va, vb, vc) = (_mm256_set1_ps(a), _mm256_set1_ps(b), _mm256_set1_ps(c));
@@ -212,24 +233,63 @@ impl<'a> Level8<'a> {
                 _mm256_storeu_si256(ns.as_mut_ptr().cast(), n);
                 let steps = ns.iter().copied().max().unwrap_or(0);
                 let mut left = n;
-                for _ in 0..steps {
+                let mut done = 0;
+                while done < steps {
+                    let k = (steps - done).min(8);
+                    done += k;
                     let live = _mm256_cmpgt_epi32(left, _mm256_setzero_si256());
                     let p = _mm256_and_si256(pos, along_mask);
-                    let off = _mm256_add_epi32(line_off, _mm256_sll_epi32(p, stride_shift));
-                    let texels = _mm256_mask_i32gather_epi32::<1>(
-                        _mm256_setzero_si256(),
-                        self.bytes.as_ptr().cast(),
-                        off,
-                        live,
+                    let off = _mm256_add_epi32(line_off, _mm256_slli_epi32::<2>(p));
+                    // Every live lane's texels `p .. p + 8` inside its line (`p + 7 <
+                    // size`): one 32-byte load per lane, transposed to one vector per
+                    // step (lane `l` of vector `i`: lane `l`'s texel `p + i`). Dead lanes
+                    // read the level's first eight texels, weighted zero.
+                    let fits = _mm256_or_si256(
+                        _mm256_cmpgt_epi32(size_v, _mm256_add_epi32(p, seven)),
+                        _mm256_andnot_si256(live, _mm256_set1_epi32(-1)),
                     );
-                    let idx =
-                        _mm256_and_si256(_mm256_castps_si256(_mm256_add_ps(q, magic)), index_mask);
-                    let w = _mm256_i32gather_ps::<4>(table.as_ptr(), idx);
-                    acc.add8(texels, _mm256_and_ps(w, _mm256_castsi256_ps(live)));
-                    q = _mm256_add_ps(q, dq);
-                    dq = _mm256_add_ps(dq, ddq);
-                    pos = _mm256_add_epi32(pos, one_i);
-                    left = _mm256_sub_epi32(left, one_i);
+                    if blocks && k >= 4 && _mm256_movemask_epi8(fits) == -1 {
+                        let mut offs = [0i32; 8];
+                        _mm256_storeu_si256(offs.as_mut_ptr().cast(), _mm256_and_si256(off, live));
+                        let texels = transpose8(offs.map(|o| {
+                            _mm256_loadu_si256(self.bytes.as_ptr().add(o as usize).cast())
+                        }));
+                        for t in &texels[..k as usize] {
+                            let live = _mm256_cmpgt_epi32(left, _mm256_setzero_si256());
+                            let idx = _mm256_and_si256(
+                                _mm256_castps_si256(_mm256_add_ps(q, magic)),
+                                index_mask,
+                            );
+                            let w = _mm256_i32gather_ps::<4>(table.as_ptr(), idx);
+                            acc.add8(*t, _mm256_and_ps(w, _mm256_castsi256_ps(live)));
+                            q = _mm256_add_ps(q, dq);
+                            dq = _mm256_add_ps(dq, ddq);
+                            left = _mm256_sub_epi32(left, one_i);
+                        }
+                        pos = _mm256_add_epi32(pos, _mm256_set1_epi32(k));
+                        continue;
+                    }
+                    for _ in 0..k {
+                        let live = _mm256_cmpgt_epi32(left, _mm256_setzero_si256());
+                        let p = _mm256_and_si256(pos, along_mask);
+                        let off = _mm256_add_epi32(line_off, _mm256_slli_epi32::<2>(p));
+                        let texels = _mm256_mask_i32gather_epi32::<1>(
+                            _mm256_setzero_si256(),
+                            self.bytes.as_ptr().cast(),
+                            off,
+                            live,
+                        );
+                        let idx = _mm256_and_si256(
+                            _mm256_castps_si256(_mm256_add_ps(q, magic)),
+                            index_mask,
+                        );
+                        let w = _mm256_i32gather_ps::<4>(table.as_ptr(), idx);
+                        acc.add8(texels, _mm256_and_ps(w, _mm256_castsi256_ps(live)));
+                        q = _mm256_add_ps(q, dq);
+                        dq = _mm256_add_ps(dq, ddq);
+                        pos = _mm256_add_epi32(pos, one_i);
+                        left = _mm256_sub_epi32(left, one_i);
+                    }
                 }
             }
             let lanes = |v: __m256| {
@@ -276,6 +336,49 @@ impl Pixel {
         base: (0, 0),
         r: Vec4::ZERO,
     };
+}
+
+/// The 8 x 8 transpose of 32-bit elements: element `i` of row `l` becomes element `l`
+/// of row `i`.
+#[inline(always)]
+fn transpose8(r: [__m256i; 8]) -> [__m256i; 8] {
+    // SAFETY: the build enables AVX2 and FMA (this module's `cfg`); no memory is
+    // touched.
+    unsafe {
+        // Pairs of rows interleaved: per 128-bit half, elements 0, 1 (`lo`), 2, 3 (`hi`).
+        let t = [
+            _mm256_unpacklo_epi32(r[0], r[1]),
+            _mm256_unpackhi_epi32(r[0], r[1]),
+            _mm256_unpacklo_epi32(r[2], r[3]),
+            _mm256_unpackhi_epi32(r[2], r[3]),
+            _mm256_unpacklo_epi32(r[4], r[5]),
+            _mm256_unpackhi_epi32(r[4], r[5]),
+            _mm256_unpacklo_epi32(r[6], r[7]),
+            _mm256_unpackhi_epi32(r[6], r[7]),
+        ];
+        // Per half, element `i` of four rows: `u[i]` (rows 0-3), `u[4 + i]` (rows 4-7),
+        // element `i` in the low half and `i + 4` in the high one.
+        let u = [
+            _mm256_unpacklo_epi64(t[0], t[2]),
+            _mm256_unpackhi_epi64(t[0], t[2]),
+            _mm256_unpacklo_epi64(t[1], t[3]),
+            _mm256_unpackhi_epi64(t[1], t[3]),
+            _mm256_unpacklo_epi64(t[4], t[6]),
+            _mm256_unpackhi_epi64(t[4], t[6]),
+            _mm256_unpacklo_epi64(t[5], t[7]),
+            _mm256_unpackhi_epi64(t[5], t[7]),
+        ];
+        [
+            _mm256_permute2x128_si256::<0x20>(u[0], u[4]),
+            _mm256_permute2x128_si256::<0x20>(u[1], u[5]),
+            _mm256_permute2x128_si256::<0x20>(u[2], u[6]),
+            _mm256_permute2x128_si256::<0x20>(u[3], u[7]),
+            _mm256_permute2x128_si256::<0x31>(u[0], u[4]),
+            _mm256_permute2x128_si256::<0x31>(u[1], u[5]),
+            _mm256_permute2x128_si256::<0x31>(u[2], u[6]),
+            _mm256_permute2x128_si256::<0x31>(u[3], u[7]),
+        ]
+    }
 }
 
 impl Acc8 {
