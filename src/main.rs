@@ -114,7 +114,8 @@ struct RenderArgs {
     /// Texture filter (given: wins over the scene's filter). The default, Feline at
     /// --max-aniso 16, has the best error per cost against the Gaussian-filtered ground
     /// truth of `plane`: 35.4 dB PSNR (FLIP 0.044) at 12.6 modelled texture-unit cycles
-    /// per pixel; only EWA is better (38.8 dB), at 22.7 cycles and about 7x the time.
+    /// per pixel; only EWA is better (40.2 dB, FLIP 0.023), at 23.4 cycles and about 2.6x
+    /// the time (`texrast bench`, 2 threads: 100.7 against 38.5 ms).
     #[arg(long, value_enum, default_value_t = FilterChoice::Feline)]
     filter: FilterChoice,
     #[command(flatten)]
