@@ -221,11 +221,11 @@ mod tests {
     use crate::texture::Texture;
 
     /// The column-major copy holds texel `(x, y)` at `4 (x · height + y)`, for square,
-    /// wide, tall and one-texel levels; it is made once (the same slice each call) and
+    /// wide, tall and one-texel levels and partial 16 x 16 blocks; it is made once (the same slice each call) and
     /// not at all for float levels.
     #[test]
     fn columns_are_the_transpose() {
-        for (w, h) in [(1, 1), (5, 3), (3, 5), (64, 16), (16, 16)] {
+        for (w, h) in [(1, 1), (5, 3), (3, 5), (64, 16), (16, 16), (37, 21)] {
             let tex = Texture::from_fn(w, h, |x, y| [x as u8, y as u8, (x * y) as u8, 7]).unwrap();
             let lvl = tex.level(0);
             let bytes = lvl.bytes().unwrap();
