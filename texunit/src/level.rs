@@ -34,6 +34,14 @@ pub struct Level {
 /// The column-major copy of an 8-bit level ([`Level::columns`]), made on first use:
 /// a cache, so two levels are equal whether or not either has made it.
 #[derive(Clone, Default)]
+#[cfg_attr(
+    not(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        target_feature = "fma"
+    )),
+    allow(dead_code, reason = "read by EWA's AVX2 loop only")
+)]
 struct Columns(OnceLock<Box<[u8]>>);
 
 impl PartialEq for Columns {
@@ -138,6 +146,14 @@ impl Level {
     /// first call, once, thread-safely, and kept with the level (as much memory again
     /// as its texels); `None` for `Rgba32Float`.
     #[must_use]
+    #[cfg_attr(
+        not(all(
+            target_arch = "x86_64",
+            target_feature = "avx2",
+            target_feature = "fma"
+        )),
+        allow(dead_code, reason = "used by EWA's AVX2 loop only")
+    )]
     pub(crate) fn columns(&self) -> Option<&[u8]> {
         let bytes = self.bytes()?;
         Some(self.columns.0.get_or_init(|| {
