@@ -31,6 +31,12 @@ pub struct Level {
     columns: Columns,
 }
 
+/// The largest level [`Level::columns`] copies: 64 MiB, a 4096² RGBA8 level. The copy
+/// doubles a level's memory; EWA reads the columns of a larger one a row apart instead
+/// (same texels, by gathers only), so an 8192² texture costs no extra 256 MiB. In
+/// tests 16 KiB (64 x 64 texels), so that their textures take both paths.
+pub(crate) const MAX_COLUMN_COPY: usize = if cfg!(test) { 16 << 10 } else { 64 << 20 };
+
 /// The column-major copy of an 8-bit level ([`Level::columns`]), made on first use:
 /// a cache, so two levels are equal whether or not either has made it.
 #[derive(Clone, Default)]
@@ -144,7 +150,8 @@ impl Level {
     /// `4 (x · height + y) ..+ 4`, so that a scan down a column reads consecutive
     /// bytes (EWA's chord loop, when the footprint is taller than wide). Made on the
     /// first call, once, thread-safely, and kept with the level (as much memory again
-    /// as its texels); `None` for `Rgba32Float`.
+    /// as its texels); `None` for `Rgba32Float` and for levels over
+    /// [`MAX_COLUMN_COPY`] bytes.
     #[must_use]
     #[cfg_attr(
         not(all(
@@ -155,7 +162,7 @@ impl Level {
         allow(dead_code, reason = "used by EWA's AVX2 loop only")
     )]
     pub(crate) fn columns(&self) -> Option<&[u8]> {
-        let bytes = self.bytes()?;
+        let bytes = self.bytes().filter(|b| b.len() <= MAX_COLUMN_COPY)?;
         Some(self.columns.0.get_or_init(|| {
             let (w, h) = (self.width() as usize, self.height() as usize);
             let mut out = vec![0u8; bytes.len()].into_boxed_slice();
@@ -257,5 +264,10 @@ mod tests {
         }
         let float = Texture::from_rgba32f(2, 2, vec![0.5; 16]).unwrap();
         assert!(float.level(0).columns().is_none());
+        // Over the limit: no copy (64 x 64 is the largest copied here, see
+        // `MAX_COLUMN_COPY`).
+        let big = Texture::from_fn(64, 65, |x, y| [x as u8, y as u8, 0, 0]).unwrap();
+        assert!(big.level(0).columns().is_none());
+        assert!(big.level(1).columns().is_some());
     }
 }

@@ -778,11 +778,14 @@ fn ewa_level4<const SIMD: bool, C: Counters>(
                 fast: if !(SIMD && along.is_pot() && across.is_pot()) {
                     None
                 } else if cols {
-                    // The scan axis contiguous: columns from the column-major copy.
-                    lvl.columns()
-                        .and_then(|b| avx2::Level8::new(b, 4 * ay.size() as usize, along, across))
+                    // Columns from the column-major copy, contiguous; a row apart in
+                    // the texels of a level too large for one.
+                    match lvl.columns() {
+                        Some(b) => avx2::Level8::new(b, (4, 4 * ay.size() as usize), along, across),
+                        None => avx2::Level8::new(bytes, (row, 4), along, across),
+                    }
                 } else {
-                    avx2::Level8::new(bytes, row, along, across)
+                    avx2::Level8::new(bytes, (4, row), along, across)
                 },
             })
         }

@@ -18,7 +18,8 @@
 //! - The level is read with its scan axis contiguous: row-major to scan rows, its
 //!   column-major copy ([`Level::columns`](crate::level::Level::columns), made once)
 //!   to scan columns, as most footprints of a receding plane need (95.5 % of the
-//!   `plane` scene's pixel-levels).
+//!   `plane` scene's pixel-levels); a level too large for a copy is read a row apart
+//!   down its columns, by gathers only.
 //! - Steps go in blocks of up to eight. Where every live lane's next eight texels lie
 //!   before the end of its line (and the block has at least four steps), each lane's
 //!   eight are read with one 32-byte load and the 8 x 8 block transposed into one
@@ -62,40 +63,42 @@ struct Acc8 {
     r: [__m256; 4],
 }
 
-/// An RGBA8 UNORM level with `Repeat` on both axes, both a power of two, laid out with
-/// the scan axis contiguous (the row-major texels to scan rows, the level's
-/// column-major copy to scan columns), prepared for [`Level8::quad`]: texel `(p, l)`
-/// (position `p` along the scan axis, line `l` across it) at byte `4 p + (l <<
-/// line_shift)`.
+/// An RGBA8 UNORM level with `Repeat` on both axes, both a power of two, prepared for
+/// [`Level8::quad`]: texel `(p, l)` (position `p` along the scan axis, line `l` across
+/// it) at byte `(p << stride_shift) + (l << line_shift)`. The scan axis is contiguous
+/// (`stride_shift` 2) for rows, and for columns read from the level's column-major
+/// copy; columns of a level too large for the copy are read a row apart.
 #[derive(Clone, Copy)]
 pub(super) struct Level8<'a> {
     bytes: &'a [u8],
+    stride_shift: u32,
     line_shift: u32,
     along_mask: i32,
     across_mask: i32,
 }
 
 impl<'a> Level8<'a> {
-    /// The level of `bytes` scanned along `along` (texels 4 bytes apart) with lines
-    /// `line_stride` bytes apart across `across`; `None` unless both axes and the line
-    /// stride are powers of two, a line holds the `along` texels, and every texel
-    /// lies in `bytes` with byte offsets below `2^31`.
+    /// The level of `bytes` scanned along `along` (texels `stride` bytes apart) with
+    /// lines `line_stride` bytes apart across `across`; `None` unless both axes and
+    /// both strides are powers of two and every texel lies in `bytes` with byte
+    /// offsets below `2^31`.
     pub(super) fn new(
         bytes: &'a [u8],
-        line_stride: usize,
+        (stride, line_stride): (usize, usize),
         along: Axis,
         across: Axis,
     ) -> Option<Self> {
         let (na, nc) = (along.size() as usize, across.size() as usize);
-        let last = (na - 1) * 4 + (nc - 1) * line_stride + 4;
+        let last = (na - 1) * stride + (nc - 1) * line_stride + 4;
         (along.is_pot()
             && across.is_pot()
+            && stride.is_power_of_two()
             && line_stride.is_power_of_two()
-            && line_stride >= 4 * na
             && last <= bytes.len()
             && bytes.len() <= i32::MAX as usize)
             .then_some(Self {
                 bytes,
+                stride_shift: stride.trailing_zeros(),
                 line_shift: line_stride.trailing_zeros(),
                 along_mask: na as i32 - 1,
                 across_mask: nc as i32 - 1,
@@ -118,6 +121,24 @@ impl<'a> Level8<'a> {
     pub(super) fn quad(
         &self,
         table: &[f32; PADDED],
+        form: (f32, f32, f32),
+        ch: &Chords,
+        px: &[Pixel; 4],
+    ) -> [(Vec4, f32, u32); 4] {
+        // Per call, not per step: a contiguous scan axis takes blocks and a constant
+        // shift (a shift by a register count measured 2-5 % slower on `plane`).
+        if self.stride_shift == 2 {
+            self.quad_with::<true>(table, form, ch, px)
+        } else {
+            self.quad_with::<false>(table, form, ch, px)
+        }
+    }
+
+    /// [`Level8::quad`]; `CONTIGUOUS`: `stride_shift` is 2.
+    #[inline(always)]
+    fn quad_with<const CONTIGUOUS: bool>(
+        &self,
+        table: &[f32; PADDED],
         (a, b, c): (f32, f32, f32),
         ch: &Chords,
         px: &[Pixel; 4],
@@ -130,15 +151,15 @@ impl<'a> Level8<'a> {
             .unwrap_or(0);
         // SAFETY: the build enables AVX2 and FMA (this module's `cfg`). Memory: the
         // table gathers' indices are masked to `0..PADDED` and `table` has `PADDED`
-        // entries; the texel gathers' byte offsets are `4 p + (l << line_shift)` with
-        // `p`, `l` masked to the axes' sizes, at most the last texel's offset, which
-        // `Level8::new` checked lies in `bytes` with its 4 bytes (below `2^31`, so the
-        // `i32` offsets are exact). The 32-byte block loads start at such an offset
-        // with `p + 8 <= size`, so they end at the end of texel `size - 1` of line `l`
-        // at the latest, inside `bytes` as well (a line holds `size` texels, checked by
-        // `Level8::new`); a dead lane's load starts at offset 0, and `bytes` holds a
-        // line of at least eight texels when blocks are used (`blocks`). The stores
-        // write local arrays.
+        // entries; the texel gathers' byte offsets are `(p << stride_shift) + (l <<
+        // line_shift)` with `p`, `l` masked to the axes' sizes, at most the last
+        // texel's offset, which `Level8::new` checked lies in `bytes` with its 4 bytes
+        // (below `2^31`, so the `i32` offsets are exact). Blocks are used only on a
+        // contiguous scan axis (`stride_shift` 2) of at least eight texels (`blocks`):
+        // a block's 32-byte load starts at such an offset with `p + 8 <= size`, so it
+        // ends at the end of texel `size - 1` of line `l` at the latest, inside `bytes`
+        // too; a dead lane's load starts at offset 0, and `bytes` holds at least the
+        // eight texels of a line then. The stores write local arrays.
         unsafe {
             let spread_ps = |f: fn(&Pixel) -> f32| {
                 let v = [f(&px[0]), f(&px[1]), f(&px[2]), f(&px[3])];
@@ -165,7 +186,18 @@ impl<'a> Level8<'a> {
             let across_mask = _mm256_set1_epi32(self.across_mask);
             // Blocks of eight steps load each lane's eight texels at once where its
             // line holds them (below); a line of fewer than eight never does.
-            let blocks = self.along_mask >= 7;
+            let blocks = CONTIGUOUS && self.along_mask >= 7;
+            let stride_shift = _mm_cvtsi32_si128(self.stride_shift as i32);
+            let offset = |line_off: __m256i, p: __m256i| {
+                _mm256_add_epi32(
+                    line_off,
+                    if CONTIGUOUS {
+                        _mm256_slli_epi32::<2>(p)
+                    } else {
+                        _mm256_sll_epi32(p, stride_shift)
+                    },
+                )
+            };
             let size_v = _mm256_set1_epi32(self.along_mask + 1);
             let seven = _mm256_set1_epi32(7);
             let line_shift = _mm_cvtsi32_si128(self.line_shift as i32);
@@ -239,7 +271,7 @@ impl<'a> Level8<'a> {
                     done += k;
                     let live = _mm256_cmpgt_epi32(left, _mm256_setzero_si256());
                     let p = _mm256_and_si256(pos, along_mask);
-                    let off = _mm256_add_epi32(line_off, _mm256_slli_epi32::<2>(p));
+                    let off = offset(line_off, p);
                     // Every live lane's texels `p .. p + 8` inside its line (`p + 7 <
                     // size`): one 32-byte load per lane, transposed to one vector per
                     // step (lane `l` of vector `i`: lane `l`'s texel `p + i`). Dead lanes
@@ -272,7 +304,7 @@ impl<'a> Level8<'a> {
                     for _ in 0..k {
                         let live = _mm256_cmpgt_epi32(left, _mm256_setzero_si256());
                         let p = _mm256_and_si256(pos, along_mask);
-                        let off = _mm256_add_epi32(line_off, _mm256_slli_epi32::<2>(p));
+                        let off = offset(line_off, p);
                         let texels = _mm256_mask_i32gather_epi32::<1>(
                             _mm256_setzero_si256(),
                             self.bytes.as_ptr().cast(),
