@@ -8,14 +8,11 @@ use glam::Vec4;
 
 use crate::bound::BoundSampler;
 use crate::counters::Counters;
-use crate::filter::line::Probes;
+use crate::filter::line::{Probes, MAX_PROBES};
 use crate::filter::mipmap::{levels_for, LevelTaps, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
 use crate::lod::anisotropy;
 use crate::sampler::Pipeline;
-
-/// The largest probe count: [`MAX_ANISOTROPY`](crate::sampler::MAX_ANISOTROPY).
-const MAX_PROBES: usize = 64;
 
 /// `OFFSETS[n - 1][i]`: the distance of probe `i` of `n` along the major axis,
 /// `(i + 1) / (n + 1) - 0.5` in `f32` (evenly spaced, the ends a spacing inside the

@@ -775,6 +775,8 @@ fn ewa_level4<const SIMD: bool, C: Counters>(
                     target_feature = "avx2",
                     target_feature = "fma"
                 ))]
+                // Power-of-two axes (which `Level8::new` requires) checked first, so a
+                // column copy is made only for a level the loop takes.
                 fast: if !(SIMD && along.is_pot() && across.is_pot()) {
                     None
                 } else if cols {

@@ -149,9 +149,8 @@ impl<'a> Level8<'a> {
             .map(|p| (p.ys.1.saturating_sub(p.ys.0).saturating_add(2)).max(0) / 2)
             .max()
             .unwrap_or(0);
-        // SAFETY: the build enables AVX2 and FMA (this module's `cfg`). Memory: the
-        // table gathers' indices are masked to `0..PADDED` and `table` has `PADDED`
-        // entries; the texel gathers' byte offsets are `(p << stride_shift) + (l <<
+        // SAFETY: the build enables AVX2 and FMA (this module's `cfg`). Memory (the
+        // table's gathers are argued at `Walk::step`): the texel gathers' byte offsets are `(p << stride_shift) + (l <<
         // line_shift)` with `p`, `l` masked to the axes' sizes, at most the last
         // texel's offset, which `Level8::new` checked lies in `bytes` with its 4 bytes
         // (below `2^31`, so the `i32` offsets are exact). Blocks are used only on a
@@ -180,8 +179,6 @@ impl<'a> Level8<'a> {
                 ],
             };
             let zero = _mm256_setzero_ps();
-            let magic = _mm256_set1_ps(MAGIC);
-            let index_mask = _mm256_set1_epi32(PADDED as i32 - 1);
             let along_mask = _mm256_set1_epi32(self.along_mask);
             let across_mask = _mm256_set1_epi32(self.across_mask);
             // Blocks of eight steps load each lane's eight texels at once where its
@@ -247,14 +244,14 @@ impl<'a> Level8<'a> {
                 total_n = _mm256_add_epi32(total_n, n);
                 let d0 = _mm256_sub_ps(x0, vfx);
                 let bh = _mm256_mul_ps(vb, h);
-                let mut q = _mm256_add_ps(
+                let q = _mm256_add_ps(
                     _mm256_add_ps(
                         _mm256_mul_ps(_mm256_add_ps(_mm256_mul_ps(va, d0), bh), d0),
                         _mm256_mul_ps(_mm256_mul_ps(vc, h), h),
                     ),
                     pad,
                 );
-                let mut dq = _mm256_add_ps(
+                let dq = _mm256_add_ps(
                     _mm256_mul_ps(va, _mm256_add_ps(_mm256_mul_ps(two, d0), one)),
                     bh,
                 );
@@ -264,12 +261,12 @@ impl<'a> Level8<'a> {
                 let mut ns = [0i32; 8];
                 _mm256_storeu_si256(ns.as_mut_ptr().cast(), n);
                 let steps = ns.iter().copied().max().unwrap_or(0);
-                let mut left = n;
+                let mut walk = Walk { q, dq, left: n };
                 let mut done = 0;
                 while done < steps {
                     let k = (steps - done).min(8);
                     done += k;
-                    let live = _mm256_cmpgt_epi32(left, _mm256_setzero_si256());
+                    let live = walk.live();
                     let p = _mm256_and_si256(pos, along_mask);
                     let off = offset(line_off, p);
                     // Every live lane's texels `p .. p + 8` inside its line (`p + 7 <
@@ -287,40 +284,21 @@ impl<'a> Level8<'a> {
                             _mm256_loadu_si256(self.bytes.as_ptr().add(o as usize).cast())
                         }));
                         for t in &texels[..k as usize] {
-                            let live = _mm256_cmpgt_epi32(left, _mm256_setzero_si256());
-                            let idx = _mm256_and_si256(
-                                _mm256_castps_si256(_mm256_add_ps(q, magic)),
-                                index_mask,
-                            );
-                            let w = _mm256_i32gather_ps::<4>(table.as_ptr(), idx);
-                            acc.add8(*t, _mm256_and_ps(w, _mm256_castsi256_ps(live)));
-                            q = _mm256_add_ps(q, dq);
-                            dq = _mm256_add_ps(dq, ddq);
-                            left = _mm256_sub_epi32(left, one_i);
+                            walk.step(&mut acc, table, *t, ddq);
                         }
                         pos = _mm256_add_epi32(pos, _mm256_set1_epi32(k));
                         continue;
                     }
                     for _ in 0..k {
-                        let live = _mm256_cmpgt_epi32(left, _mm256_setzero_si256());
                         let p = _mm256_and_si256(pos, along_mask);
-                        let off = offset(line_off, p);
                         let texels = _mm256_mask_i32gather_epi32::<1>(
                             _mm256_setzero_si256(),
                             self.bytes.as_ptr().cast(),
-                            off,
-                            live,
+                            offset(line_off, p),
+                            walk.live(),
                         );
-                        let idx = _mm256_and_si256(
-                            _mm256_castps_si256(_mm256_add_ps(q, magic)),
-                            index_mask,
-                        );
-                        let w = _mm256_i32gather_ps::<4>(table.as_ptr(), idx);
-                        acc.add8(texels, _mm256_and_ps(w, _mm256_castsi256_ps(live)));
-                        q = _mm256_add_ps(q, dq);
-                        dq = _mm256_add_ps(dq, ddq);
+                        walk.step(&mut acc, table, texels, ddq);
                         pos = _mm256_add_epi32(pos, one_i);
-                        left = _mm256_sub_epi32(left, one_i);
                     }
                 }
             }
@@ -368,6 +346,45 @@ impl Pixel {
         base: (0, 0),
         r: Vec4::ZERO,
     };
+}
+
+/// Eight lanes' walk along their chords: `q` and `dq` of each lane's next texel (the
+/// portable loop's forward differences) and the texels its chord has left.
+#[derive(Clone, Copy)]
+struct Walk {
+    q: __m256,
+    dq: __m256,
+    left: __m256i,
+}
+
+impl Walk {
+    /// The lanes whose chord has a texel left.
+    #[inline(always)]
+    fn live(&self) -> __m256i {
+        // SAFETY: the build enables AVX2 and FMA (this module's `cfg`); no memory is
+        // touched.
+        unsafe { _mm256_cmpgt_epi32(self.left, _mm256_setzero_si256()) }
+    }
+
+    /// One step: `texels` (lane `l`: its chord's next texel) weighted from `table` at
+    /// `round(q) mod PADDED`, zero on the lanes whose chord has ended, added to `acc`;
+    /// then `q += dq`, `dq += ddq` and one texel fewer left.
+    #[inline(always)]
+    fn step(&mut self, acc: &mut Acc8, table: &[f32; PADDED], texels: __m256i, ddq: __m256) {
+        // SAFETY: the build enables AVX2 and FMA (this module's `cfg`); the gather's
+        // indices are masked to `0..PADDED`, and `table` has `PADDED` entries.
+        unsafe {
+            let idx = _mm256_and_si256(
+                _mm256_castps_si256(_mm256_add_ps(self.q, _mm256_set1_ps(MAGIC))),
+                _mm256_set1_epi32(PADDED as i32 - 1),
+            );
+            let w = _mm256_i32gather_ps::<4>(table.as_ptr(), idx);
+            acc.add8(texels, _mm256_and_ps(w, _mm256_castsi256_ps(self.live())));
+            self.q = _mm256_add_ps(self.q, self.dq);
+            self.dq = _mm256_add_ps(self.dq, ddq);
+            self.left = _mm256_sub_epi32(self.left, _mm256_set1_epi32(1));
+        }
+    }
 }
 
 /// The 8 x 8 transpose of 32-bit elements: element `i` of row `l` becomes element `l`

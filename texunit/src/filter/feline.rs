@@ -18,7 +18,7 @@ use glam::Vec4;
 
 use crate::bound::BoundSampler;
 use crate::counters::Counters;
-use crate::filter::line::Probes;
+use crate::filter::line::{Probes, MAX_PROBES};
 use crate::filter::mipmap::{levels_for, LevelTaps, MipmapKernel};
 use crate::filter::{Footprint, QuadKernel};
 use crate::lod::{Ellipse, Jacobian};
@@ -27,9 +27,6 @@ use crate::sampler::Pipeline;
 /// The Feline kernel ([`Pipeline::Feline`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct FelineKernel;
-
-/// Largest probe count (the anisotropy limit, [`MAX_ANISOTROPY`](crate::sampler::MAX_ANISOTROPY)).
-const MAX_PROBES: usize = 64;
 
 /// Feline's probe plan for one quad.
 #[derive(Clone, Copy, Debug, PartialEq)]

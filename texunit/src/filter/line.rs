@@ -37,7 +37,7 @@ use crate::counters::Counters;
 use crate::filter::bilinear::taps4;
 use crate::filter::texel4::{texel_at, LevelView, TapParams};
 use crate::lanes::for_live_lanes;
-use crate::sampler::Sampler;
+use crate::sampler::{Sampler, MAX_ANISOTROPY, MAX_SUB_TEXEL_BITS};
 use crate::unorm::UNORM8_SCALE;
 
 #[cfg(all(
@@ -47,6 +47,14 @@ use crate::unorm::UNORM8_SCALE;
 ))]
 #[path = "line_avx2.rs"]
 mod avx2;
+
+/// The most probes a line takes: one per unit of [`MAX_ANISOTROPY`], the limit of both
+/// anisotropic filters' probe counts.
+pub(crate) const MAX_PROBES: usize = MAX_ANISOTROPY as usize;
+
+// The AVX2 loop's box-weight sums in `i32` (module docs): `MAX_PROBES` taps of at most
+// `255 · 2^2b` each, `b` at most `MAX_SUB_TEXEL_BITS`.
+const _: () = assert!(MAX_PROBES as u64 * 255 * (1 << (2 * MAX_SUB_TEXEL_BITS)) < 1 << 31);
 
 /// The probes of one line: distances along the line's direction, in probe order, and
 /// weights symmetric about the middle.
